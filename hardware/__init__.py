@@ -1,0 +1,1 @@
+"""The FR3 behind the same Env API as the simulator."""

@@ -1,0 +1,1 @@
+"""Learned priors: observations -> prior control sequences U_p [B, T, nu]."""

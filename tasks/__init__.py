@@ -1,0 +1,1 @@
+"""Simulated platforms: plants, planning models, costs and progress metrics."""

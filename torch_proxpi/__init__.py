@@ -1,0 +1,19 @@
+"""torch-proxpi: MPPI guided by learned priors, with the prior entering only through the cost (ProxPI).
+
+    from torch_proxpi import MPPI, schemes, theory
+"""
+from importlib import import_module
+
+__version__ = "0.1.0"
+__all__ = ["MPPI", "PriorPlan", "schemes", "theory", "__version__"]
+
+_LAZY = {"MPPI": "torch_proxpi.mppi", "PriorPlan": "torch_proxpi.prior_plan"}
+
+
+def __getattr__(name: str):
+    # Lazy so that `import torch_proxpi.tasks` (a MuJoCo plant, a training script) stays light.
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    if name in ("schemes", "theory"):
+        return import_module(f"torch_proxpi.{name}")
+    raise AttributeError(f"module 'torch_proxpi' has no attribute {name!r}")
