@@ -1,0 +1,20 @@
+"""What a prior hands the controller at one replan."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+from torch import Tensor
+
+
+@dataclass(frozen=True)
+class PriorPlan:
+    """A prior's control sequence, optionally with its likelihood of other sequences.
+
+    actions:  U_p [B, T, nu].
+    log_prob: V [B, K, T, nu] -> [B, K], the prior's log-likelihood of each sample
+              (Residual-MPPI needs it; the other schemes use only ``actions``).
+    """
+
+    actions: Tensor
+    log_prob: Optional[Callable[[Tensor], Tensor]] = None

@@ -1,0 +1,34 @@
+"""Input checks with messages that name the bad value and what was expected."""
+from __future__ import annotations
+
+from typing import Optional, Sequence
+
+import torch
+from torch import Tensor
+
+
+def check_tensor(name: str, value: object, shape: Sequence[Optional[int]], dtype: torch.dtype,
+                 device: torch.device) -> Tensor:
+    """Raise ValueError unless ``value`` is a tensor of this shape (None: any size), dtype and device."""
+    expected = "[" + ", ".join("B" if n is None else str(n) for n in shape) + "]"
+    if not isinstance(value, Tensor):
+        raise ValueError(f"{name} must be a torch.Tensor of shape {expected}, got {type(value).__name__}")
+    if value.dim() != len(shape) or any(n is not None and n != m for n, m in zip(shape, value.shape)):
+        raise ValueError(f"{name} has shape {list(value.shape)}, expected {expected}")
+    if value.dtype != dtype:
+        raise ValueError(f"{name} has dtype {value.dtype}, expected {dtype} (the controller's dtype)")
+    if value.device.type != device.type or (device.index is not None and value.device.index != device.index):
+        raise ValueError(f"{name} is on device {value.device}, expected {device} (the controller's device)")
+    return value
+
+
+def check_positive(name: str, value: float) -> float:
+    if not value > 0:
+        raise ValueError(f"{name} must be > 0, got {value}")
+    return float(value)
+
+
+def check_non_negative(name: str, value: float) -> float:
+    if not value >= 0:
+        raise ValueError(f"{name} must be >= 0, got {value}")
+    return float(value)
