@@ -1,6 +1,6 @@
 """Importance weights of the MPPI update (eq. 7) and their effective sample size (eq. 9).
 
-Invalid samples: a NaN or +-inf cost gets zero weight. When every sample of a problem is
+Invalid samples: a NaN or +-inf cost gets zero weight (a -inf cost is a bug, not a bargain). When every sample of a problem is
 invalid the weights of that problem are uniform and ``all_invalid`` flags it, so that the
 controller can keep its nominal instead of emitting a NaN action.
 """
@@ -15,15 +15,13 @@ def softmax_weights(costs: Tensor, temperature: float) -> tuple[Tensor, Tensor]:
 
     Weights are exp(-(S_k - min_j S_j) / lambda), normalised: the min-shift of eq. (7a).
     """
-    valid = torch.isfinite(costs)
-    all_invalid = ~valid.any(dim=-1)
-    safe = torch.where(valid, costs, torch.zeros_like(costs))
-    big = torch.finfo(costs.dtype).max
-    shifted = safe - torch.where(valid, safe, torch.full_like(safe, big)).amin(dim=-1, keepdim=True)
-    unnormalised = torch.where(valid, torch.exp(-shifted / temperature), torch.zeros_like(costs))
-    uniform = torch.full_like(costs, 1.0 / costs.shape[-1])
-    unnormalised = torch.where(all_invalid.unsqueeze(-1), uniform, unnormalised)
-    return unnormalised / unnormalised.sum(dim=-1, keepdim=True), all_invalid
+    inf = float("inf")
+    ranked = torch.nan_to_num(costs, nan=inf, posinf=inf, neginf=inf)
+    best = ranked.amin(dim=-1, keepdim=True)
+    all_invalid = torch.isinf(best)
+    unnormalised = torch.exp((torch.where(all_invalid, 0.0, best) - ranked) / temperature)
+    unnormalised = torch.where(all_invalid, 1.0, unnormalised)
+    return unnormalised / unnormalised.sum(dim=-1, keepdim=True), all_invalid.squeeze(-1)
 
 
 def effective_sample_size(weights: Tensor) -> Tensor:
