@@ -1,0 +1,5 @@
+# The task's SAC prior rolled out in closed loop over the horizon (paper Sec. IV-A).
+# The runner supplies the rest: instantiate(cfg.prior, task=task, horizon=cfg.controller.T).
+_target_: torch_proxpi.priors.load_sac_prior
+# null: the committed priors/checkpoints/<task>_sac.pt (train with python -m torch_proxpi.priors.train_sac task=<task>)
+checkpoint: null

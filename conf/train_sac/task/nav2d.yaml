@@ -1,0 +1,11 @@
+name: nav2d
+env:
+  _target_: torch_proxpi.tasks.nav2d.Nav2DTask
+total_timesteps: 60000
+episode_steps: 100
+reward:
+  progress: 10.0
+  distance: 0.1
+  control: 0.01
+  success: 0.5
+  success_radius: 0.05

@@ -1,0 +1,15 @@
+"""Hydra entry point of the SAC prior (``conf/prior/sac.yaml``): the committed checkpoint rolled out over the horizon."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from torch_proxpi.priors.checkpoint import load_actor, sac_checkpoint_path
+from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
+from torch_proxpi.tasks.base import Task
+
+
+def load_sac_prior(task: Task, horizon: int, checkpoint: str | None = None) -> ClosedLoopPolicyPrior:
+    """checkpoint: a path, or None for the package's priors/checkpoints/<task.name>_sac.pt."""
+    path = Path(checkpoint) if checkpoint is not None else sac_checkpoint_path(task.name)
+    actor = load_actor(path, expected_task=task.name)
+    return ClosedLoopPolicyPrior(actor, task.dynamics(), task.observation, horizon)
