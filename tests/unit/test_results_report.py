@@ -1,0 +1,60 @@
+"""Results files are atomic and strict; the report's tables follow the paper's bold rule."""
+import json
+
+import pytest
+
+from torch_proxpi import report
+from torch_proxpi.results import REQUIRED_KEYS, read_results, write_results
+
+
+def record(task="nav2d", ood=True, scheme="proxpi", progress=(1.0, 0.98)):
+    base = {key: None for key in REQUIRED_KEYS}
+    base.update(task=task, ood=ood, scheme=scheme, seeds=len(progress), progress=list(progress),
+                progress_mean=sum(progress) / len(progress), progress_std=0.01, K=64, T=20)
+    return base
+
+
+def test_write_then_read_round_trip(tmp_path):
+    write_results(tmp_path, record())
+    assert read_results(tmp_path / "results.json")["scheme"] == "proxpi"
+    assert [p.name for p in tmp_path.iterdir()] == ["results.json"]  # no temp file left behind
+
+
+@pytest.mark.parametrize("text", ["", '{"task": "nav2d"', json.dumps({"task": "nav2d"})])
+def test_partial_or_incomplete_files_are_never_read(tmp_path, text):
+    (tmp_path / "results.json").write_text(text)
+    assert read_results(tmp_path / "results.json") is None
+
+
+def test_a_record_missing_keys_is_refused_before_writing(tmp_path):
+    incomplete = record()
+    del incomplete["wall_s"]
+    with pytest.raises(ValueError, match="wall_s"):
+        write_results(tmp_path, incomplete)
+    assert not (tmp_path / "results.json").exists()
+
+
+def test_inf_and_nan_become_null_in_json(tmp_path):
+    r = record()
+    r["reset_fraction"] = float("nan")
+    write_results(tmp_path, r)
+    assert json.loads((tmp_path / "results.json").read_text())["reset_fraction"] is None
+
+
+def test_bold_marks_the_best_and_everything_within_001():
+    assert report.bold_set({"a": 0.997, "b": 0.989, "c": 0.986, "d": 0.0}) == {"a", "b"}
+
+
+def test_tables_have_one_row_per_task_and_bold_cells(tmp_path):
+    for i, (task, scheme, progress) in enumerate([("nav2d", "vanilla", (0.99, 1.0)), ("nav2d", "warmstart", (0.0, 0.0)),
+                                                  ("reach2d", "proxpi", (0.98, 0.98))]):
+        write_results(tmp_path / str(i), record(task=task, scheme=scheme, progress=progress))
+    cells = report.by_cell(report.collect([tmp_path]))
+    markdown, latex = report.tables(cells)
+    assert "| 2D navigation | **0.995 ± 0.010** | 0.000 ± 0.010 | — |" in markdown
+    assert r"$\mathbf{0.995{\pm}0.010}$" in latex and "2D reaching" in latex
+
+
+def test_report_cli_errors_on_an_empty_folder(tmp_path, capsys):
+    assert report.main([str(tmp_path)]) == 2
+    assert "no valid results.json" in capsys.readouterr().err
