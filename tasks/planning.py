@@ -1,0 +1,46 @@
+"""Planning models: the torch twin looped over the horizon, and the factory the tasks share."""
+from __future__ import annotations
+
+import torch
+from torch import Tensor
+
+from torch_proxpi.tasks.base import Dynamics, Env, PlanningModel
+from torch_proxpi.tasks.shapes import check_shape
+
+BACKENDS = ("torch", "mujoco")
+
+
+def check_rollout_inputs(state: Tensor, actions: Tensor, state_dim: int, action_dim: int) -> None:
+    check_shape("state", state, B=None, nx=state_dim)
+    check_shape("actions", actions, B=state.shape[0], K=None, T=None, nu=action_dim)
+
+
+class TwinPlanningModel:
+    """Rolls [B, K, T, nu] control sequences through a torch twin, on the inputs' device and dtype."""
+
+    def __init__(self, dynamics: Dynamics, state_dim: int, action_dim: int):
+        self.dynamics = dynamics
+        self.state_dim = state_dim
+        self.action_dim = action_dim
+
+    def rollout(self, state: Tensor, actions: Tensor) -> Tensor:
+        check_rollout_inputs(state, actions, self.state_dim, self.action_dim)
+        B, K, T, _ = actions.shape
+        x = state.to(actions.dtype)[:, None, :].expand(B, K, self.state_dim)
+        states = []
+        for t in range(T):
+            x = self.dynamics.step(x, actions[:, :, t])
+            states.append(x)
+        return torch.stack(states, dim=2)
+
+
+def make_planning_model(dynamics: Dynamics, env: Env, backend: str, state_dim: int,
+                        action_dim: int) -> PlanningModel:
+    """backend "torch": the twin; "mujoco": ``mujoco.rollout`` on the env's own models (obstacle included)."""
+    if backend == "torch":
+        return TwinPlanningModel(dynamics, state_dim, action_dim)
+    if backend == "mujoco":
+        from torch_proxpi.tasks.mujoco_rollout import MujocoPlanningModel
+
+        return MujocoPlanningModel(env.models, env.substeps)
+    raise ValueError(f"backend: expected one of {BACKENDS}, got {backend!r}")
