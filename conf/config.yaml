@@ -1,0 +1,27 @@
+# python -m torch_proxpi [task=nav2d] [task.ood=true] [scheme=proxpi] [seeds=50] ...
+defaults:
+  - task: nav2d
+  - scheme: proxpi
+  - prior: sac
+  - controller: mppi
+  - _self_
+
+seeds: 10        # how many episodes; they run as one batch
+seed: 0          # the first seed: a run uses seed .. seed + seeds - 1
+device: cpu
+threads: 1       # torch CPU threads: the batches are small, and more threads than cores stall each other
+show_progress: true
+resume: true     # skip a run whose valid results.json is already in its output dir
+
+hydra:
+  run:
+    dir: outputs/${hydra:runtime.choices.task}/ood=${task.ood}/${hydra:runtime.choices.scheme}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: outputs/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra:job.num}_${hydra:job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        kv_sep: "="
+        item_sep: ","
+        exclude_keys: [seeds, device, show_progress]

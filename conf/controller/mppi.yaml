@@ -1,0 +1,7 @@
+# MPPI settings; the defaults are the task's Table I values (task.controller_defaults).
+K: ${task.controller_defaults.K}
+T: ${task.controller_defaults.T}
+sigma_scale: 1.0          # multiplies the task's per-dimension sigma
+lam: ${task.controller_defaults.lam}
+noise: ${oc.select:task.controller_defaults.noise,gaussian}   # gaussian | single_instance
+backend: torch            # planning model: torch (the twin) | mujoco (mujoco.rollout)

@@ -1,0 +1,16 @@
+# @package _global_
+# Table IV of the paper, low-DoF rows: every scheme on nav2d and reach2d, with the unseen obstacle, 50 seeds.
+#   python -m torch_proxpi +experiment=ood_table
+#   python -m torch_proxpi.report outputs/ood_table
+task:
+  ood: true
+seeds: 50
+show_progress: false
+hydra:
+  mode: MULTIRUN
+  sweep:
+    dir: outputs/ood_table
+  sweeper:
+    params:
+      task: nav2d,reach2d
+      scheme: vanilla,warmstart,mixture,mixture_elite,blend,gpc_cem,residual_mppi,proxpi

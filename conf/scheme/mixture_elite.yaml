@@ -1,0 +1,2 @@
+_target_: torch_proxpi.schemes.MixtureElite
+elite_fraction: 0.25

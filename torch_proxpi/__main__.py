@@ -1,0 +1,3 @@
+from torch_proxpi.cli import main
+
+main()

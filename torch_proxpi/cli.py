@@ -1,0 +1,125 @@
+"""``python -m torch_proxpi``: one run (all seeds in one batch) -> results.json + diagnostics.npz."""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import hydra
+import numpy as np
+import torch
+from hydra.core.hydra_config import HydraConfig
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from torch_proxpi import __version__
+from torch_proxpi.mppi import MPPI
+from torch_proxpi.prior_plan import PriorPlan
+from torch_proxpi.results import read_results, write_diagnostics, write_results, RESULTS_NAME
+from torch_proxpi.runner import run_episodes, trajectory_cost
+from torch_proxpi.tasks.base import Task
+
+def resolve_device(name: str) -> torch.device:
+    device = torch.device(name)
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(f"device={name!r} but this machine has no CUDA device; use device=cpu")
+    return device
+
+
+def check_writable(directory: Path) -> None:
+    probe = directory / ".write_probe"
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        probe.touch()
+        probe.unlink()
+    except OSError as error:
+        raise ValueError(f"output directory {directory} is not writable ({error.strerror})") from None
+
+
+def prior_planner(prior, with_log_prob: bool):
+    """(state, scene) -> PriorPlan: the prior recomputed from the current state at every replan."""
+
+    def plan(state, scene) -> PriorPlan:
+        actions = prior(state, scene.goal)
+        if not with_log_prob:
+            return PriorPlan(actions)
+        return PriorPlan(actions, lambda samples: prior.log_prob(state, scene.goal, samples))
+
+    return plan
+
+
+def finished_run(output_dir: Path, cfg: DictConfig) -> dict | None:
+    """The valid results of this very configuration already in ``output_dir`` (a resumed sweep), if any."""
+    record = read_results(output_dir / RESULTS_NAME)
+    if record is None:
+        return None
+    choices = HydraConfig.get().runtime.choices
+    same = (record["task"] == choices.task and record["scheme"] == choices.scheme
+            and record["seeds"] == cfg.seeds and record.get("seed") == cfg.seed and record["K"] == cfg.controller.K
+            and record["T"] == cfg.controller.T and record["ood"] == bool(cfg.task.ood))
+    return record if same else None
+
+
+def run(cfg: DictConfig, output_dir: Path) -> dict:
+    if cfg.seeds < 1:
+        raise ValueError(f"seeds must be >= 1, got {cfg.seeds}")
+    if cfg.threads < 1:
+        raise ValueError(f"threads must be >= 1, got {cfg.threads}")
+    check_writable(output_dir)
+    torch.set_num_threads(cfg.threads)
+    if cfg.resume and (record := finished_run(output_dir, cfg)) is not None:
+        print(f"{output_dir}: valid results already there, skipped (resume=false reruns)")
+        return record
+    device = resolve_device(cfg.device)
+    dtype = torch.get_default_dtype()
+    choices = HydraConfig.get().runtime.choices
+
+    task: Task = instantiate(cfg.task, _convert_="all")
+    seeds = list(range(cfg.seed, cfg.seed + cfg.seeds))
+    env = task.make_env(seeds, ood=cfg.task.ood)
+    model = task.make_planning_model(env, cfg.controller.backend)
+    scene = env.scene.to(device, dtype)
+    scheme = instantiate(cfg.scheme)
+    prior = instantiate(cfg.prior, task=task, horizon=cfg.controller.T).to(device) if scheme.uses_prior else None
+
+    low, high = task.action_bounds()
+    controller = MPPI(
+        horizon=cfg.controller.T, action_dim=task.action_dim, num_samples=cfg.controller.K,
+        sigma=torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=dtype) * cfg.controller.sigma_scale,
+        temperature=cfg.controller.lam, scheme=scheme, noise=cfg.controller.noise,
+        action_low=low, action_high=high,
+        rollout_cost=trajectory_cost(task, model, scene, residual=scheme.uses_residual_cost),
+    ).to(device)
+    plan = prior_planner(prior, scheme.needs_log_prob) if prior is not None else None
+
+    start = time.perf_counter()
+    log = run_episodes(env, controller, plan, trajectory_cost(task, model, scene), seeds, task.episode_steps,
+                       name=task.name, show_progress=cfg.show_progress)
+    wall = time.perf_counter() - start
+
+    record = {
+        "task": choices.task, "ood": bool(cfg.task.ood), "scheme": choices.scheme,
+        "prior": choices.prior if prior is not None else None, "seeds": cfg.seeds, "seed": cfg.seed,
+        "K": cfg.controller.K, "T": cfg.controller.T, "sigma_scale": cfg.controller.sigma_scale,
+        "lam": cfg.controller.lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
+        "progress": log.progress.tolist(), "progress_mean": float(np.mean(log.progress)),
+        "progress_std": float(np.std(log.progress)), "collisions": int(log.collided.sum()),
+        "ess_over_k_median": log.ess_over_k_median(), "reset_fraction": log.reset_fraction(),
+        "wall_s": wall, "control_steps_per_s": cfg.seeds * task.episode_steps / wall,
+        "device": str(device), "backend": cfg.controller.backend, "version": __version__,
+    }
+    write_diagnostics(output_dir, log.arrays())
+    write_results(output_dir, record)
+    return record
+
+
+@hydra.main(config_path="pkg://torch_proxpi.conf", config_name="config", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    output_dir = Path(HydraConfig.get().runtime.output_dir)
+    try:
+        record = run(cfg, output_dir)
+    except (ValueError, FileNotFoundError) as error:
+        sys.exit(f"error: {error}")
+    print(f"{record['task']} ood={record['ood']} {record['scheme']}: progress {record['progress_mean']:.3f} "
+          f"+- {record['progress_std']:.3f}, {record['collisions']}/{record['seeds']} collisions, "
+          f"{record['wall_s']:.1f} s -> {output_dir / RESULTS_NAME}")
