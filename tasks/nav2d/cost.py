@@ -12,10 +12,10 @@ from torch_proxpi.tasks.geometry import clearance_penalty, rectangle_point_signe
 
 @dataclass(frozen=True)
 class Nav2DCostWeights:
-    goal: float = 0.1  # per step, per metre of base-to-goal distance
-    terminal: float = 1.0  # per metre of distance at the end of the horizon
-    effort: float = 0.01  # per step, per squared command (m/s, rad/s)
-    obstacle: float = 100.0  # per step, per metre the footprint reaches into an inflated obstacle
+    goal: float = 0.3  # per step, per metre of base-to-goal distance
+    terminal: float = 3.0  # per metre of distance at the end of the horizon
+    effort: float = 0.03  # per step, per squared command (m/s, rad/s)
+    obstacle: float = 300.0  # per step, per metre the footprint reaches into an inflated obstacle
     margin: float = 0.10  # [m] safety margin added to every obstacle's radius
 
 

@@ -10,7 +10,7 @@ import numpy as np
 class Nav2DScenario:
     start_half_width: float = 1.0  # start (x, y) uniform in [-w, w]^2, yaw uniform in [-pi, pi)
     goal_distance: tuple[float, float] = (2.5, 3.5)  # [m] start-to-goal distance, uniform; direction uniform
-    obstacle_radius: float = 0.4  # [m] OOD cylinder
+    obstacle_radius: float = 0.3  # [m] OOD cylinder
     obstacle_fraction: float = 0.5  # where along the straight start-goal route the cylinder stands
 
 

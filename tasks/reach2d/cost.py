@@ -13,11 +13,11 @@ from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_points
 
 @dataclass(frozen=True)
 class Reach2DCostWeights:
-    goal: float = 0.5  # per step, per metre of end-effector-to-target distance
-    terminal: float = 2.0  # per metre of distance at the end of the horizon
-    effort: float = 0.01  # per step, per squared normalised torque
-    velocity: float = 0.005  # per step, per squared joint speed (rad/s)^2: settles the arm at the target
-    obstacle: float = 200.0  # per step, per metre a link reaches into an inflated obstacle
+    goal: float = 1.5  # per step, per metre of end-effector-to-target distance
+    terminal: float = 6.0  # per metre of distance at the end of the horizon
+    effort: float = 0.03  # per step, per squared normalised torque
+    velocity: float = 0.015  # per step, per squared joint speed (rad/s)^2: settles the arm at the target
+    obstacle: float = 600.0  # per step, per metre a link reaches into an inflated obstacle
     margin: float = 0.03  # [m] safety margin added to every obstacle's radius
 
 
