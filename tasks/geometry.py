@@ -27,11 +27,17 @@ def rectangle_point_signed_distance(center: Tensor, yaw: Tensor, half_extents: t
     return outside + inside
 
 
-def segment_point_distance(a: Tensor, b: Tensor, point: Tensor) -> Tensor:
-    """Distance from a point to the segment a-b: a, b, point [..., 2] (broadcast) -> [...]."""
-    ab = b - a
-    t = (((point - a) * ab).sum(-1) / ((ab * ab).sum(-1) + _EPS)).clamp(0.0, 1.0)
-    return smooth_norm(point - (a + t[..., None] * ab))
+def segment_point_distance(ax: Tensor, ay: Tensor, bx: Tensor, by: Tensor, px: Tensor, py: Tensor) -> Tensor:
+    """Distance from the point p to the segment a-b, coordinates as separate tensors (broadcast).
+
+    Separate x and y keep the big [B, K, T, ...] tensors free of a short trailing axis, which is
+    what makes these ops slow on a CPU.
+    """
+    abx, aby = bx - ax, by - ay
+    apx, apy = px - ax, py - ay
+    t = ((apx * abx + apy * aby) / (abx * abx + aby * aby + _EPS)).clamp(0.0, 1.0)
+    dx, dy = apx - t * abx, apy - t * aby
+    return torch.sqrt(dx * dx + dy * dy + _EPS * _EPS)
 
 
 def clearance_penalty(signed_distance: Tensor, margin: float) -> Tensor:

@@ -7,8 +7,8 @@ import torch
 from torch import Tensor
 
 from torch_proxpi.tasks.base import Scene
-from torch_proxpi.tasks.geometry import clearance_penalty, segment_point_distance, smooth_norm
-from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_points
+from torch_proxpi.tasks.geometry import clearance_penalty, segment_point_distance
+from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_coordinates
 
 
 @dataclass(frozen=True)
@@ -21,29 +21,39 @@ class Reach2DCostWeights:
     margin: float = 0.03  # [m] safety margin added to every obstacle's radius
 
 
-def link_clearance(points: Tensor, obstacles: Tensor, link_radius: float) -> Tensor:
-    """Signed distance between each link capsule and each circle: points [B, K, T, 4, 2],
-    obstacles [B, M, 3] -> [B, K, T, 3, M] (negative: overlap)."""
-    centre = obstacles[:, None, None, None, :, :2]  # [B, 1, 1, 1, M, 2]
-    radius = obstacles[:, None, None, None, :, 2]
-    d = segment_point_distance(points[..., :-1, None, :], points[..., 1:, None, :], centre)
+def link_clearance(x: Tensor, y: Tensor, obstacles: Tensor, link_radius: float) -> Tensor:
+    """Signed distance between each link capsule and each circle (negative: overlap).
+
+    x, y [4, B, K, T]: joint coordinates (base to end effector); obstacles [B, M, 3] -> [M, 3, B, K, T].
+    """
+    ox, oy, radius = (obstacles[..., i].T[:, None, :, None, None] for i in range(3))  # [M, 1, B, 1, 1]
+    d = segment_point_distance(x[:-1], y[:-1], x[1:], y[1:], ox, oy)
     return d - link_radius - radius
 
 
-def obstacle_cost(points: Tensor, scene: Scene, weights: Reach2DCostWeights, robot: Reach2DRobot) -> Tensor:
+def obstacle_cost(x: Tensor, y: Tensor, scene: Scene, weights: Reach2DCostWeights, robot: Reach2DRobot) -> Tensor:
     """[B, K]: the only term the obstacle-free prior never saw (Residual-MPPI's residual cost)."""
     if scene.obstacles.shape[1] == 0:
-        return points.new_zeros(points.shape[:2])
-    clearance = link_clearance(points, scene.obstacles.to(points), robot.link_radius)
-    return weights.obstacle * clearance_penalty(clearance, weights.margin).sum(dim=(-1, -2, -3))
+        return x.new_zeros(x.shape[1:3])
+    clearance = link_clearance(x, y, scene.obstacles.to(x), robot.link_radius)
+    return weights.obstacle * clearance_penalty(clearance, weights.margin).sum(dim=(0, 1, -1))
 
 
 def reach2d_cost(states: Tensor, actions: Tensor, scene: Scene, weights: Reach2DCostWeights,
                  robot: Reach2DRobot) -> Tensor:
     """S [B, K] of predicted states [B, K, T, 6] under actions [B, K, T, 3]."""
-    points = joint_points(states[..., :3], robot.link_lengths)  # [B, K, T, 4, 2]
-    distance = smooth_norm(points[..., -1, :] - scene.goal.to(states)[:, None, None, :])
+    rows = states.movedim(-1, 0).contiguous()  # [6, B, K, T]: long contiguous rows are cheap on a CPU
+    x, y = joint_coordinates(rows[:3], robot.link_lengths)
+    goal = scene.goal.to(states)
+    dx, dy = x[-1] - goal[:, 0, None, None], y[-1] - goal[:, 1, None, None]
+    distance = torch.sqrt(dx * dx + dy * dy + 1e-18)  # [B, K, T]
     tracking = weights.goal * distance.sum(-1) + weights.terminal * distance[..., -1]
     effort = weights.effort * (actions * actions).sum(dim=(-1, -2))
-    speed = weights.velocity * (states[..., 3:] ** 2).sum(dim=(-1, -2))
-    return tracking + effort + speed + obstacle_cost(points, scene, weights, robot)
+    speed = weights.velocity * (rows[3:] * rows[3:]).sum(dim=(0, -1))
+    return tracking + effort + speed + obstacle_cost(x, y, scene, weights, robot)
+
+
+def residual_cost(states: Tensor, scene: Scene, weights: Reach2DCostWeights, robot: Reach2DRobot) -> Tensor:
+    """The obstacle term alone, from predicted states [B, K, T, 6]."""
+    x, y = joint_coordinates(states.movedim(-1, 0), robot.link_lengths)
+    return obstacle_cost(x, y, scene, weights, robot)

@@ -73,9 +73,20 @@ def reach2d_mjcf(robot: Reach2DRobot, physics_dt: float, obstacles: np.ndarray) 
 """
 
 
+def joint_coordinates(q: Tensor, link_lengths: tuple[float, float, float]) -> tuple[Tensor, Tensor]:
+    """Joint angles as rows q [3, ...] -> (x [4, ...], y [4, ...]) of base, elbow, wrist, end effector."""
+    theta1 = q[0]
+    theta2 = theta1 + q[1]
+    theta3 = theta2 + q[2]
+    l1, l2, l3 = link_lengths
+    x1, y1 = l1 * torch.cos(theta1), l1 * torch.sin(theta1)
+    x2, y2 = x1 + l2 * torch.cos(theta2), y1 + l2 * torch.sin(theta2)
+    x3, y3 = x2 + l3 * torch.cos(theta3), y2 + l3 * torch.sin(theta3)
+    zero = torch.zeros_like(x1)
+    return torch.stack((zero, x1, x2, x3)), torch.stack((zero, y1, y2, y3))
+
+
 def joint_points(q: Tensor, link_lengths: tuple[float, float, float]) -> Tensor:
     """q [..., 3] -> [..., 4, 2]: base, elbow, wrist and end effector in the plane."""
-    theta = torch.cumsum(q, dim=-1)
-    lengths = torch.tensor(link_lengths, dtype=q.dtype, device=q.device)
-    tips = torch.cumsum(lengths[:, None] * torch.stack((torch.cos(theta), torch.sin(theta)), dim=-1), dim=-2)
-    return torch.cat((torch.zeros_like(tips[..., :1, :]), tips), dim=-2)
+    x, y = joint_coordinates(q.movedim(-1, 0), link_lengths)
+    return torch.stack((x, y), dim=-1).movedim(0, -2)

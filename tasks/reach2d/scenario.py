@@ -7,8 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_points
 from torch_proxpi.tasks.geometry import segment_point_distance
+from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_coordinates, joint_points
 
 
 @dataclass(frozen=True)
@@ -35,8 +35,8 @@ class Reach2DProblem:
 
 
 def _link_clearance(q: np.ndarray, robot: Reach2DRobot, centre: np.ndarray, radius: float) -> float:
-    points = joint_points(torch.from_numpy(q), robot.link_lengths)
-    d = segment_point_distance(points[:-1], points[1:], torch.from_numpy(centre))
+    x, y = joint_coordinates(torch.from_numpy(q), robot.link_lengths)
+    d = segment_point_distance(x[:-1], y[:-1], x[1:], y[1:], float(centre[0]), float(centre[1]))
     return float(d.min()) - robot.link_radius - radius
 
 

@@ -12,7 +12,7 @@ from torch import Tensor
 from torch_proxpi.tasks.base import Scene
 from torch_proxpi.tasks.params import build_params
 from torch_proxpi.tasks.planar_task import PlanarMujocoTask
-from torch_proxpi.tasks.reach2d.cost import Reach2DCostWeights, obstacle_cost, reach2d_cost
+from torch_proxpi.tasks.reach2d.cost import Reach2DCostWeights, reach2d_cost, residual_cost
 from torch_proxpi.tasks.reach2d.dynamics import ACTION_DIM, STATE_DIM, Reach2DDynamics
 from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_points, reach2d_mjcf
 from torch_proxpi.tasks.reach2d.scenario import Reach2DProblem, Reach2DScenario, sample_problem
@@ -61,7 +61,7 @@ class Reach2DTask(PlanarMujocoTask):
 
     def residual_cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: Scene) -> Tensor:
         self.check_cost_inputs(state, states, actions, scene)
-        return obstacle_cost(self.joint_points(states), scene, self.weights, self.robot)
+        return residual_cost(states, scene, self.weights, self.robot)
 
     def observation(self, state: Tensor, goal: Tensor) -> Tensor:
         """state [..., 6], goal [..., 2] -> [..., 11]: (sin q, cos q, dq, target - end effector)."""

@@ -7,7 +7,7 @@ import torch
 from torch_proxpi.tasks.base import Scene
 from torch_proxpi.tasks.reach2d import Reach2DTask
 from torch_proxpi.tasks.reach2d.cost import link_clearance
-from torch_proxpi.tasks.reach2d.robot import reach2d_mjcf
+from torch_proxpi.tasks.reach2d.robot import joint_coordinates, reach2d_mjcf
 
 TWIN_TOLERANCE = 1e-9  # float64: the twin is the same semi-implicit Euler step on the same equations
 
@@ -70,9 +70,9 @@ def test_joint_points_follow_the_links(task):
 
 
 def test_link_clearance_covers_every_link(task):
-    straight = task.joint_points(torch.zeros(1, 1, 1, 6))  # links along +x from 0 to 0.9
+    x, y = joint_coordinates(torch.zeros(3, 1, 1, 1), task.robot.link_lengths)  # links along +x to 0.9
     obstacle = torch.tensor([[[0.5, 0.2, 0.05]]])  # over link 2 (0.35 .. 0.65)
-    d = link_clearance(straight, obstacle, task.robot.link_radius)[0, 0, 0, :, 0]
+    d = link_clearance(x, y, obstacle, task.robot.link_radius)[0, :, 0, 0, 0]
     r = task.robot.link_radius
     assert d[1].item() == pytest.approx(0.2 - r - 0.05)
     assert d[0].item() > d[1].item() and d[2].item() > d[1].item()
