@@ -9,12 +9,14 @@ import hydra
 import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
+from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from torch_proxpi import __version__
 from torch_proxpi.mppi import MPPI
 from torch_proxpi.prior_plan import PriorPlan
+from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
 from torch_proxpi.results import read_results, write_diagnostics, write_results, RESULTS_NAME
 from torch_proxpi.runner import run_episodes, trajectory_cost
 from torch_proxpi.tasks.base import Task
@@ -34,6 +36,21 @@ def check_writable(directory: Path) -> None:
         probe.unlink()
     except OSError as error:
         raise ValueError(f"output directory {directory} is not writable ({error.strerror})") from None
+
+
+def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, rollout_cost):
+    """The configured learned prior, wrapped in the interpolation of eq. 28 when prior.rho is set."""
+    params = dict(cfg.prior)
+    rho, reference_samples = params.pop("rho", None), params.pop("reference_samples", None)
+    learned = instantiate(params, task=task, horizon=cfg.controller.T)
+    if rho is None:
+        return learned
+    low, high = task.action_bounds()
+    reference = ReferencePlanner(MPPI(
+        horizon=cfg.controller.T, action_dim=task.action_dim, num_samples=reference_samples, sigma=sigma,
+        temperature=cfg.task.controller_defaults.lam, noise=cfg.controller.noise, action_low=low, action_high=high,
+        rollout_cost=rollout_cost))
+    return InterpolatedPrior(reference, learned, rho)
 
 
 def prior_planner(prior, with_log_prob: bool):
@@ -56,7 +73,9 @@ def finished_run(output_dir: Path, cfg: DictConfig) -> dict | None:
     choices = HydraConfig.get().runtime.choices
     same = (record["task"] == choices.task and record["scheme"] == choices.scheme
             and record["seeds"] == cfg.seeds and record.get("seed") == cfg.seed and record["K"] == cfg.controller.K
-            and record["T"] == cfg.controller.T and record["ood"] == bool(cfg.task.ood))
+            and record["T"] == cfg.controller.T and record["ood"] == bool(cfg.task.ood)
+            and record["sigma_scale"] == cfg.controller.sigma_scale and record["lam"] == cfg.controller.lam
+            and record["alpha"] == cfg.scheme.get("alpha") and record["rho"] == cfg.prior.get("rho"))
     return record if same else None
 
 
@@ -80,12 +99,19 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     model = task.make_planning_model(env, cfg.controller.backend)
     scene = env.scene.to(device, dtype)
     scheme = instantiate(cfg.scheme)
-    prior = instantiate(cfg.prior, task=task, horizon=cfg.controller.T).to(device) if scheme.uses_prior else None
+    if scheme.needs_log_prob and cfg.prior.get("rho") is not None:
+        raise ValueError(f"{choices.scheme} needs the prior's likelihood, which the interpolated prior "
+                         f"(prior.rho={cfg.prior.rho}) does not have")
+    task_sigma = torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=dtype)
+    task_cost = trajectory_cost(task, model, scene)
+    prior = build_prior(cfg, task, task_sigma, task_cost).to(device) if scheme.uses_prior else None
+    if isinstance(prior, InterpolatedPrior):
+        prior.reset(len(seeds), seeds)
 
     low, high = task.action_bounds()
     controller = MPPI(
         horizon=cfg.controller.T, action_dim=task.action_dim, num_samples=cfg.controller.K,
-        sigma=torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=dtype) * cfg.controller.sigma_scale,
+        sigma=task_sigma * cfg.controller.sigma_scale,
         temperature=cfg.controller.lam, scheme=scheme, noise=cfg.controller.noise,
         action_low=low, action_high=high,
         rollout_cost=trajectory_cost(task, model, scene, residual=scheme.uses_residual_cost),
@@ -93,10 +119,12 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     plan = prior_planner(prior, scheme.needs_log_prob) if prior is not None else None
 
     start = time.perf_counter()
-    log = run_episodes(env, controller, plan, trajectory_cost(task, model, scene), seeds, task.episode_steps,
+    log = run_episodes(env, controller, plan, task_cost, seeds, task.episode_steps,
+                       common_temperature=cfg.task.controller_defaults.lam,
                        name=task.name, show_progress=cfg.show_progress)
     wall = time.perf_counter() - start
 
+    own_ess = log.ess_over_k_quartiles()
     record = {
         "task": choices.task, "ood": bool(cfg.task.ood), "scheme": choices.scheme,
         "prior": choices.prior if prior is not None else None, "seeds": cfg.seeds, "seed": cfg.seed,
@@ -104,7 +132,8 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
         "lam": cfg.controller.lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
         "progress": log.progress.tolist(), "progress_mean": float(np.mean(log.progress)),
         "progress_std": float(np.std(log.progress)), "collisions": int(log.collided.sum()),
-        "ess_over_k_median": log.ess_over_k_median(), "reset_fraction": log.reset_fraction(),
+        "ess_over_k_median": own_ess[1], "ess_over_k_quartiles": own_ess,
+        "task_ess_over_k_quartiles": log.ess_over_k_quartiles(common=True), "reset_fraction": log.reset_fraction(),
         "wall_s": wall, "control_steps_per_s": cfg.seeds * task.episode_steps / wall,
         "device": str(device), "backend": cfg.controller.backend, "version": __version__,
     }
@@ -118,8 +147,10 @@ def main(cfg: DictConfig) -> None:
     output_dir = Path(HydraConfig.get().runtime.output_dir)
     try:
         record = run(cfg, output_dir)
-    except (ValueError, FileNotFoundError) as error:
-        sys.exit(f"error: {error}")
+    except (ValueError, FileNotFoundError, InstantiationException) as error:
+        # A config object that refused its arguments: report its own reason, on one line.
+        reason = error.__cause__ if isinstance(error, InstantiationException) and error.__cause__ else error
+        sys.exit(f"error: {reason}")
     print(f"{record['task']} ood={record['ood']} {record['scheme']}: progress {record['progress_mean']:.3f} "
           f"+- {record['progress_std']:.3f}, {record['collisions']}/{record['seeds']} collisions, "
           f"{record['wall_s']:.1f} s -> {output_dir / RESULTS_NAME}")

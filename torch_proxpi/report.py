@@ -1,8 +1,11 @@
 """``python -m torch_proxpi.report DIR [DIR ...]``: the paper's tables and figures from results files.
 
 Reads every valid ``results.json`` under the given folders (never a partial one: they are
-written atomically and checked on read) and writes, into ``--out`` (default: the first DIR):
-tables.md, tables.tex, one trajectories_<task>_<split>.png per task and split, and report.md.
+written atomically and checked on read) and writes, into ``--out`` (default: the first DIR),
+report.md listing every figure with the numbers behind it, and:
+- for runs at fixed settings: tables.md, tables.tex, trajectories_<task>_<split>.png, and the
+  common-cost ESS bars (Fig. 8) when there are OOD runs;
+- for sweeps (runs that differ in rho, K, sigma_scale or alpha): sweep_<key>.png/.pdf.
 """
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from torch_proxpi.figures import ess_bars, sweep_figure, swept_parameters
 from torch_proxpi.results import DIAGNOSTICS_NAME, RESULTS_NAME, read_results
 
 SCHEME_ORDER = ["vanilla", "warmstart", "mixture", "mixture_elite", "blend", "gpc_cem", "residual_mppi", "proxpi"]
@@ -127,6 +131,18 @@ def trajectory_figure(task: str, ood: bool, cell: dict[str, tuple[Path, dict]], 
     return path
 
 
+def sweep_table(key: str, data: dict) -> str:
+    """The numbers behind a sweep figure: progress, successes and ESS/K per value, Markdown."""
+    lines = [f"| task | scheme | {key} | progress | successes | ESS/K median [IQR] | reset fraction |", "|---" * 7 + "|"]
+    for task, by_scheme in data.items():
+        for scheme, points in by_scheme.items():
+            for value, mean, std, successes, seeds, q25, med, q75, reset in points:
+                reset_text = "—" if reset is None else f"{reset:.2f}"
+                lines.append(f"| {task} | {scheme} | {value:g} | {mean:.3f} ± {std:.3f} | {successes}/{seeds} | "
+                             f"{med:.3f} [{q25:.3f}, {q75:.3f}] | {reset_text} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m torch_proxpi.report", description=__doc__.splitlines()[0])
     parser.add_argument("dirs", nargs="+", type=Path, help="folders holding results.json files (searched recursively)")
@@ -142,17 +158,33 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = args.out or args.dirs[0]
     out.mkdir(parents=True, exist_ok=True)
-    cells = by_cell(runs)
-    markdown, latex = tables(cells)
-    (out / "tables.md").write_text(markdown)
-    (out / "tables.tex").write_text(latex)
-    figures = [trajectory_figure(task, ood, cell, out) for (task, ood), cell in sorted(cells.items())]
-    summary = ["# torch-proxpi report", "", f"{len(runs)} runs from {', '.join(map(str, args.dirs))}", "",
-               markdown, "## Figures", ""]
-    summary += [f"- `{f.name}`: executed trajectories per scheme, seed 0" for f in figures if f is not None]
-    (out / "report.md").write_text("\n".join(summary) + "\n")
-    print(markdown)
-    print(f"report written to {out}")
+    records = [record for _, record in runs]
+    swept = swept_parameters(records)
+    summary = ["# torch-proxpi report", "", f"{len(runs)} runs from {', '.join(map(str, args.dirs))}", ""]
+    if swept:
+        for key in swept:
+            path, data = sweep_figure(records, key, out, SCHEME_LABEL)
+            summary += [f"## `{path.name}` (and .pdf): progress vs {key}", "", sweep_table(key, data), ""]
+    else:
+        cells = by_cell(runs)
+        markdown, latex = tables(cells)
+        (out / "tables.md").write_text(markdown)
+        (out / "tables.tex").write_text(latex)
+        summary += [markdown, "## Figures", ""]
+        for (task, ood), cell in sorted(cells.items()):
+            figure = trajectory_figure(task, ood, cell, out)
+            if figure is not None:
+                summary.append(f"- `{figure.name}`: executed trajectories per scheme, seed 0")
+        if any(r["ood"] for r in records):
+            path, numbers = ess_bars(records, out, SCHEME_LABEL, SCHEME_ORDER)
+            summary.append(f"- `{path.name}` (and .pdf): ESS/K [q25, median, q75] under the task cost at a "
+                           f"common temperature: " + "; ".join(
+                               f"{task}: " + ", ".join(f"{s} {q[1]:.3f} [{q[0]:.3f}, {q[2]:.3f}]" for s, q in n.items())
+                               for task, n in numbers.items()))
+    text = "\n".join(summary) + "\n"
+    (out / "report.md").write_text(text)
+    print(text)
+    print(f"report written to {out / 'report.md'}")
     return 0
 
 

@@ -13,6 +13,7 @@ from torch_proxpi.mppi import MPPI
 from torch_proxpi.prior_plan import PriorPlan
 from torch_proxpi.tasks.base import Env, PlanningModel, Scene, Task
 from torch_proxpi.tasks.metrics import progress
+from torch_proxpi.weights import effective_sample_size, softmax_weights
 
 PlanFn = Callable[[Tensor, Scene], PriorPlan]  # (state [B, nx], scene) -> the prior's plan at this replan
 
@@ -24,6 +25,7 @@ class EpisodeLog:
     progress: np.ndarray  # [B]
     collided: np.ndarray  # [B] bool
     ess_over_k: np.ndarray  # [N, B] under the scheme's own weights
+    task_ess_over_k: np.ndarray  # [N, B] of softmax(-S / common_temperature) over the same samples (Fig. 8)
     nominal_cost: np.ndarray  # [N, B] task cost S(U^-) of the carried (shifted) nominal
     prior_cost: Optional[np.ndarray]  # [N, B] task cost S(U_p), None without a prior
     positions: np.ndarray  # [B, N + 1, 2] executed path of the tracked point
@@ -41,9 +43,13 @@ class EpisodeLog:
             return None
         return float(np.mean(np.mean(self.prior_cost > self.nominal_cost, axis=0)))
 
-    def ess_over_k_median(self) -> float:
-        """Median over seeds of each seed's median ESS/K over its replans."""
-        return float(np.median(np.median(self.ess_over_k, axis=0)))
+    def ess_over_k_quartiles(self, common: bool = False) -> list[float]:
+        """[q25, median, q75] over seeds of each seed's median ESS/K over its replans.
+
+        common: weights from the task cost alone at the common temperature instead of the scheme's own.
+        """
+        ess = self.task_ess_over_k if common else self.ess_over_k
+        return np.quantile(np.median(ess, axis=0), [0.25, 0.5, 0.75]).tolist()
 
 
 def trajectory_cost(task: Task, model: PlanningModel, scene: Scene, residual: bool = False):
@@ -57,16 +63,18 @@ def trajectory_cost(task: Task, model: PlanningModel, scene: Scene, residual: bo
 
 
 def run_episodes(env: Env, controller: MPPI, plan: Optional[PlanFn], task_cost, seeds: list[int], steps: int,
-                 name: str = "episodes", show_progress: bool = True) -> EpisodeLog:
+                 common_temperature: float, name: str = "episodes", show_progress: bool = True) -> EpisodeLog:
     """Run ``steps`` control periods of every seed's episode.
 
     task_cost: the full task cost (state, V) -> S, for the diagnostics S(U^-) and S(U_p); the
     controller scores its samples with its own rollout_cost (the residual one for Residual-MPPI).
+    common_temperature: the lambda under which every scheme's samples are also weighted by the
+    task cost alone, so that their ESS compare (Sec. IV-H).
     """
     dtype, device = controller.sigma.dtype, controller.sigma.device
     state = env.reset().to(device, dtype)
     controller.reset(env.batch_size, seeds=seeds)
-    ess, nominal_cost, prior_cost = [], [], []
+    ess, task_ess, nominal_cost, prior_cost = [], [], [], []
     with torch.no_grad():
         for _ in tqdm(range(steps), desc=name, disable=not show_progress, leave=False):
             prior = plan(state, env.scene) if plan is not None else None
@@ -77,6 +85,10 @@ def run_episodes(env: Env, controller: MPPI, plan: Optional[PlanFn], task_cost, 
                 prior_cost.append(costs[:, 1])
             action, info = controller(state, prior=prior)
             ess.append(info["ess"] / controller.num_samples)
+            # info["costs"] is already the task cost, except where the scheme scored a residual cost.
+            costs = task_cost(state, info["samples"]) if controller.scheme.uses_residual_cost else info["costs"]
+            task_weights, _ = softmax_weights(costs, common_temperature)
+            task_ess.append(effective_sample_size(task_weights) / controller.num_samples)
             state = env.step(action.to(torch.get_default_dtype()).cpu()).to(device, dtype)
 
     def stacked(values):
@@ -87,6 +99,7 @@ def run_episodes(env: Env, controller: MPPI, plan: Optional[PlanFn], task_cost, 
         progress=progress(errors, env.initial_error(), env.collided()).numpy(),
         collided=env.collided().numpy(),
         ess_over_k=stacked(ess),
+        task_ess_over_k=stacked(task_ess),
         nominal_cost=stacked(nominal_cost),
         prior_cost=stacked(prior_cost) if prior_cost else None,
         positions=env.position_history().numpy(),

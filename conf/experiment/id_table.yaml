@@ -2,6 +2,9 @@
 # Table III of the paper, low-DoF rows: every scheme on nav2d and reach2d, in the training world, 50 seeds.
 #   python -m torch_proxpi +experiment=id_table
 #   python -m torch_proxpi.report outputs/id_table
+# Local runs go through parallel processes (joblib); a killed sweep started again skips finished runs.
+defaults:
+  - override /hydra/launcher: joblib
 task:
   ood: false
 seeds: 50

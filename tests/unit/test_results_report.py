@@ -58,3 +58,38 @@ def test_tables_have_one_row_per_task_and_bold_cells(tmp_path):
 def test_report_cli_errors_on_an_empty_folder(tmp_path, capsys):
     assert report.main([str(tmp_path)]) == 2
     assert "no valid results.json" in capsys.readouterr().err
+
+
+def sweep_record(scheme, rho, progress):
+    r = record(scheme=scheme, progress=progress)
+    r.update(rho=rho, ess_over_k_quartiles=[0.1, 0.2, 0.3], task_ess_over_k_quartiles=[0.05, 0.1, 0.2],
+             reset_fraction=0.9 if scheme == "warmstart" else 0.5)
+    return r
+
+
+def test_transition_range_spans_last_full_success_to_first_total_failure():
+    from torch_proxpi.figures import transition_range
+
+    points = [(0.0, 1, 0, 2, 2), (0.1, 1, 0, 2, 2), (0.2, 0.5, 0, 1, 2), (0.3, 0, 0, 0, 2), (0.4, 0, 0, 0, 2)]
+    assert transition_range(points) == (0.1, 0.3)
+    assert transition_range([(0.0, 1, 0, 2, 2)]) is None
+
+
+def test_a_sweep_report_draws_the_figure_and_lists_its_numbers(tmp_path):
+    for i, rho in enumerate([0.0, 0.5, 1.0]):
+        write_results(tmp_path / f"w{i}", sweep_record("warmstart", rho, (1.0, 1.0) if rho < 0.5 else (0.0, 0.0)))
+        write_results(tmp_path / f"p{i}", sweep_record("proxpi", rho, (0.99, 0.98)))
+    assert report.main([str(tmp_path)]) == 0
+    assert (tmp_path / "sweep_rho.png").stat().st_size > 10_000 and (tmp_path / "sweep_rho.pdf").exists()
+    summary = (tmp_path / "report.md").read_text()
+    assert "| nav2d | warmstart | 1 | 0.000 ± 0.010 | 0/2 |" in summary
+    assert "| nav2d | proxpi | 0.5 | 0.985 ± 0.010 | 2/2 | 0.200 [0.100, 0.300] | 0.50 |" in summary
+
+
+def test_fixed_setting_report_has_tables_and_common_cost_ess_bars(tmp_path):
+    for scheme in ("vanilla", "warmstart", "gpc_cem", "proxpi"):
+        write_results(tmp_path / scheme, sweep_record(scheme, None, (0.9, 1.0)))
+    assert report.main([str(tmp_path)]) == 0
+    assert (tmp_path / "tables.md").exists() and (tmp_path / "ess_common_cost.png").exists()
+    summary = (tmp_path / "report.md").read_text()
+    assert "ess_common_cost.png" in summary and "gpc_cem" not in summary.split("ess_common_cost.png")[1]
