@@ -66,8 +66,8 @@ def train_sac(cfg: DictConfig) -> Path:
         "config": OmegaConf.to_container(cfg, resolve=True),
         "train_wall_s": wall_s,
         "prior_only": scores,
-        "stable_baselines3": stable_baselines3.__version__,
-        "torch": torch.__version__,
+        "stable_baselines3": str(stable_baselines3.__version__),
+        "torch": str(torch.__version__),
     }
     save_actor(output, actor, task.name, metadata)
     log.info("wrote %s (%d bytes)", output, output.stat().st_size)

@@ -1,7 +1,7 @@
 name: nav2d
 env:
   _target_: torch_proxpi.tasks.nav2d.Nav2DTask
-total_timesteps: 60000
+total_timesteps: 30000
 episode_steps: 100
 reward:
   progress: 10.0
