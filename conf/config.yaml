@@ -24,4 +24,4 @@ hydra:
       override_dirname:
         kv_sep: "="
         item_sep: ","
-        exclude_keys: [seeds, device, show_progress]
+        exclude_keys: [experiment, seeds, device, show_progress]

@@ -143,7 +143,8 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
 
 
 @hydra.main(config_path="pkg://torch_proxpi.conf", config_name="config", version_base="1.3")
-def main(cfg: DictConfig) -> None:
+def main(cfg: DictConfig) -> float:
+    """Returns the mean progress, the objective of Hydra's Optuna sweeper."""
     output_dir = Path(HydraConfig.get().runtime.output_dir)
     try:
         record = run(cfg, output_dir)
@@ -154,3 +155,4 @@ def main(cfg: DictConfig) -> None:
     print(f"{record['task']} ood={record['ood']} {record['scheme']}: progress {record['progress_mean']:.3f} "
           f"+- {record['progress_std']:.3f}, {record['collisions']}/{record['seeds']} collisions, "
           f"{record['wall_s']:.1f} s -> {output_dir / RESULTS_NAME}")
+    return record["progress_mean"]
