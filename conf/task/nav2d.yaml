@@ -18,6 +18,7 @@ scenario:
   goal_distance: [2.5, 3.5]    # [m] start-to-goal distance, uniform; direction uniform
   obstacle_radius: 0.3         # [m] the OOD cylinder
   obstacle_fraction: 0.5       # the cylinder sits at this fraction of the straight route
+  obstacle_offset: 0.15        # [m] ... shifted this far to a random side: still on the route, no exact tie
 cost:
   goal: 0.3         # per step, per metre to the goal
   terminal: 3.0     # per metre to the goal at the horizon's end

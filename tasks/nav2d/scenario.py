@@ -12,6 +12,9 @@ class Nav2DScenario:
     goal_distance: tuple[float, float] = (2.5, 3.5)  # [m] start-to-goal distance, uniform; direction uniform
     obstacle_radius: float = 0.3  # [m] OOD cylinder
     obstacle_fraction: float = 0.5  # where along the straight start-goal route the cylinder stands
+    # [m] sideways shift of the cylinder off the route, to a random side: the straight line still
+    # collides, but the two detours are no longer a perfect tie that stalls a local planner.
+    obstacle_offset: float = 0.15
 
 
 @dataclass(frozen=True)
@@ -29,6 +32,8 @@ def sample_problem(scenario: Nav2DScenario, seed: int, ood: bool) -> Nav2DProble
     distance = rng.uniform(*scenario.goal_distance)
     heading = rng.uniform(-np.pi, np.pi)
     goal = start[:2] + distance * np.array([np.cos(heading), np.sin(heading)])
-    centre = start[:2] + scenario.obstacle_fraction * (goal - start[:2])
+    side = rng.choice((-1.0, 1.0))
+    normal = np.array([-np.sin(heading), np.cos(heading)])
+    centre = start[:2] + scenario.obstacle_fraction * (goal - start[:2]) + side * scenario.obstacle_offset * normal
     obstacles = np.array([[*centre, scenario.obstacle_radius]]) if ood else np.zeros((0, 3))
     return Nav2DProblem(start, goal, obstacles)

@@ -91,12 +91,16 @@ def test_observation_is_the_goal_and_velocity_in_the_body_frame(task):
     assert torch.allclose(obs, torch.tensor([[2.0, 0.0, 2.0, 0.0, 0.3]]), atol=1e-6)
 
 
-def test_seed_fixes_start_and_goal_and_ood_adds_the_midpoint_cylinder(task):
+def test_seed_fixes_start_and_goal_and_ood_adds_a_cylinder_beside_the_midpoint(task):
     (id_problem,), (ood_problem,) = task.problems([7], ood=False), task.problems([7], ood=True)
     assert np.array_equal(id_problem.start, ood_problem.start)
+    assert np.array_equal(id_problem.goal, ood_problem.goal)
     assert id_problem.obstacles.shape == (0, 3)
     midpoint = (ood_problem.start[:2] + ood_problem.goal) / 2
-    assert np.allclose(ood_problem.obstacles[0, :2], midpoint)
+    route = (ood_problem.goal - ood_problem.start[:2]) / np.linalg.norm(ood_problem.goal - ood_problem.start[:2])
+    shift = ood_problem.obstacles[0, :2] - midpoint
+    assert abs(shift @ route) < 1e-9  # sideways only
+    assert np.linalg.norm(shift) == pytest.approx(task.scenario.obstacle_offset)
     distance = np.linalg.norm(ood_problem.goal - ood_problem.start[:2])
     lo, hi = task.scenario.goal_distance
     assert lo <= distance <= hi
