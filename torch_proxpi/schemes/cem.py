@@ -18,7 +18,7 @@ from torch_proxpi.schemes.mixture import mixture_centres
 
 
 class GPCCEM(Scheme):
-    def __init__(self, elite_fraction: float = 0.1, smoothing: float = 0.5, min_std_fraction: float = 0.1):
+    def __init__(self, elite_fraction: float = 0.1, smoothing: float = 0.5, min_std_fraction: float = 0.5):
         super().__init__()
         if not 0.0 < elite_fraction <= 1.0:
             raise ValueError(f"elite_fraction must be in (0, 1], got {elite_fraction}")
