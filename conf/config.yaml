@@ -14,6 +14,9 @@ show_progress: true
 resume: true     # skip a run whose valid results.json is already in its output dir
 
 hydra:
+  callbacks:
+    writable_output:
+      _target_: torch_proxpi.hydra_callbacks.WritableOutput
   run:
     dir: outputs/${hydra:runtime.choices.task}/ood=${task.ood}/${hydra:runtime.choices.scheme}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

@@ -28,16 +28,6 @@ def resolve_device(name: str) -> torch.device:
     return device
 
 
-def check_writable(directory: Path) -> None:
-    probe = directory / ".write_probe"
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        probe.touch()
-        probe.unlink()
-    except OSError as error:
-        raise ValueError(f"output directory {directory} is not writable ({error.strerror})") from None
-
-
 def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, rollout_cost):
     """The configured learned prior, wrapped in the interpolation of eq. 28 when prior.rho is set."""
     params = dict(cfg.prior)
@@ -84,7 +74,6 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
         raise ValueError(f"seeds must be >= 1, got {cfg.seeds}")
     if cfg.threads < 1:
         raise ValueError(f"threads must be >= 1, got {cfg.threads}")
-    check_writable(output_dir)
     torch.set_num_threads(cfg.threads)
     if cfg.resume and (record := finished_run(output_dir, cfg)) is not None:
         print(f"{output_dir}: valid results already there, skipped (resume=false reruns)")
