@@ -1,5 +1,5 @@
 # 2D reaching (paper Sec. IV-A): a torque-driven planar 3-DoF arm brings its end effector to a target.
-# ood: true adds one cylinder on each seed's straight end-effector route (unseen by the SAC prior).
+# ood: true adds one cylinder across each seed's straight end-effector route (unseen by the SAC prior).
 _target_: torch_proxpi.tasks.reach2d.Reach2DTask
 _convert_: all
 ood: false
@@ -18,10 +18,16 @@ scenario:
   elbow_range: [-2.2, 2.2]             # q2, q3 of sampled start and goal configurations
   travel: [0.45, 0.9]                  # [m] start-to-target end-effector distance
   end_effector_radius: [0.45, 0.75]    # [m] base distance of start and target end effectors
-  obstacle_radius: 0.08                # [m] the OOD cylinder
-  obstacle_fraction: 0.5               # the cylinder sits at this fraction of the straight route
-  clearance: 0.05                      # [m] cylinder-to-arm gap at start and goal
-  passage: 0.12                        # [m] cylinder-to-elbow-circle gap: room to fold the arm past it
+  # Screening disc at the route's midpoint: defines the ID start/target distribution (the SAC
+  # prior's training set); changing these four changes which draws are accepted.
+  screen_radius: 0.08                  # [m]
+  screen_fraction: 0.5                 # along the straight end-effector route
+  clearance: 0.05                      # [m] disc-to-arm gap at start and goal
+  passage: 0.12                        # [m] disc-to-elbow-circle gap
+  # OOD cylinder: at the screening point, shifted away from the base so the straight route only
+  # cuts its base side; the arm detours by a short dip towards the base.
+  obstacle_radius: 0.15                # [m] covers the outer side, where the links would hit it
+  overlap: 0.01                        # [m] depth the straight end-effector route cuts into it
   max_draws: 10000
 cost:
   goal: 1.5         # per step, per metre from end effector to target

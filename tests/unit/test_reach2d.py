@@ -102,13 +102,25 @@ def test_observation_layout(task):
         task.observation(torch.zeros(1, 5), torch.zeros(1, 2))
 
 
-def test_seed_gives_a_reachable_target_and_ood_cylinder_on_the_straight_route(task):
+def test_seed_gives_a_reachable_target_and_ood_cylinder_across_the_straight_route(task):
     (id_problem,), (ood_problem,) = task.problems([3], ood=False), task.problems([3], ood=True)
     assert np.array_equal(id_problem.start, ood_problem.start) and id_problem.obstacles.shape == (0, 3)
     pts = task.joint_points(torch.tensor(np.concatenate((ood_problem.goal_configuration, np.zeros(3)))))
     assert np.allclose(pts[-1].numpy(), ood_problem.goal)  # reachable: a configuration attains it
     start_ee = task.joint_points(torch.tensor(np.concatenate((ood_problem.start, np.zeros(3)))))[-1].numpy()
-    assert np.allclose(ood_problem.obstacles[0, :2], (start_ee + ood_problem.goal) / 2)
+    (cx, cy, radius), = ood_problem.obstacles
+    route = ood_problem.goal - start_ee
+    normal = np.array([-route[1], route[0]]) / np.linalg.norm(route)
+    midpoint = (start_ee + ood_problem.goal) / 2
+    offset = (np.array([cx, cy]) - midpoint) @ normal
+    assert np.isclose(abs(offset), radius - task.scenario.overlap)  # the route cuts `overlap` into it
+    assert np.sign(offset) == np.sign(midpoint @ normal)  # the bulk lies on the side away from the base
+
+
+def test_ood_cylinder_leaves_the_id_start_target_distribution_alone():
+    default, other = Reach2DTask(), Reach2DTask(scenario={"obstacle_radius": 0.05, "overlap": 0.0})
+    for a, b in zip(default.problems(range(20), ood=True), other.problems(range(20), ood=True)):
+        assert np.array_equal(a.start, b.start) and np.array_equal(a.goal, b.goal)
 
 
 def test_wrong_action_shape_names_expected_and_actual(task):
