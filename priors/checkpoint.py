@@ -74,6 +74,3 @@ def load_actor(path: str | Path, expected_task: str | None = None) -> TanhGaussi
     actor.load_state_dict(payload["state_dict"])
     return actor
 
-
-def checkpoint_metadata(path: str | Path) -> dict[str, Any]:
-    return torch.load(Path(path), map_location="cpu", weights_only=True)["metadata"]

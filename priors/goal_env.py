@@ -21,13 +21,17 @@ SEED_STRIDE = 1_000_000
 
 @dataclass(frozen=True)
 class GoalReward:
-    """r = progress * (e_prev - e) - distance * e - control * |a / half_range|^2 + success * [e < success_radius]."""
+    """r = progress * (e_prev - e) - distance * e - control * |a / half_range|^2 + precision * exp(-e / precision_length).
+
+    The last term is a dense success bonus: its slope near the goal is what makes the policy
+    close the final centimetres instead of stopping short where the distance term is flat.
+    """
 
     progress: float
     distance: float
     control: float
-    success: float
-    success_radius: float
+    precision: float
+    precision_length: float
 
 
 class GoalReachingGymEnv(gym.Env):
@@ -72,7 +76,7 @@ class GoalReachingGymEnv(gym.Env):
             weights.progress * (self._error - error)
             - weights.distance * error
             - weights.control * float(np.sum((action / self._half_range) ** 2))
-            + weights.success * float(error < weights.success_radius)
+            + weights.precision * float(np.exp(-error / weights.precision_length))
         )
         self._error = error
         self._steps += 1

@@ -24,6 +24,7 @@ sac:
   train_freq: 1
   gradient_steps: 1
   ent_coef: auto
+  target_entropy: auto
 
 eval:
   first_seed: 0

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 from hydra import compose, initialize_config_module
@@ -11,10 +12,12 @@ from torch.distributions import AffineTransform, Independent, Normal, TanhTransf
 
 from torch_proxpi.priors import ClosedLoopPolicyPrior, TanhGaussianActor, load_actor, load_sac_prior, save_actor
 from torch_proxpi.priors.checkpoint import sac_checkpoint_path
+from torch_proxpi.priors.goal_env import GoalReward
 from torch_proxpi.priors.prior_only import run_prior_only
 from torch_proxpi.tasks.base import Env, Scene
 
 DT = 0.1
+REWARD = GoalReward(progress=1.0, distance=0.1, control=0.01, precision=1.0, precision_length=0.05)
 
 
 class PointMassDynamics:
@@ -174,11 +177,10 @@ def test_actor_rejects_bad_shapes_and_bounds():
 def test_export_from_sb3_reproduces_its_actions_and_log_probs():
     from stable_baselines3 import SAC
 
-    from torch_proxpi.priors.goal_env import GoalReachingGymEnv, GoalReward
+    from torch_proxpi.priors.goal_env import GoalReachingGymEnv
     from torch_proxpi.priors.sb3_export import actor_from_sb3
 
-    env = GoalReachingGymEnv(PointMassTask(), GoalReward(1.0, 0.1, 0.01, 1.0, 0.05), episode_steps=10,
-                             first_episode_seed=0)
+    env = GoalReachingGymEnv(PointMassTask(), REWARD, episode_steps=10, first_episode_seed=0)
     model = SAC("MlpPolicy", env, policy_kwargs={"net_arch": [32, 32]}, seed=0, device="cpu")
     actor = actor_from_sb3(model)
     obs = torch.randn(32, 4)
@@ -348,15 +350,32 @@ def test_prior_only_rollout_scores_a_goal_seeking_policy():
 def test_gym_adapter_passes_the_gymnasium_checker():
     from gymnasium.utils.env_checker import check_env
 
-    from torch_proxpi.priors.goal_env import GoalReachingGymEnv, GoalReward
+    from torch_proxpi.priors.goal_env import GoalReachingGymEnv
 
-    env = GoalReachingGymEnv(PointMassTask(), GoalReward(1.0, 0.1, 0.01, 1.0, 0.05), episode_steps=5,
-                             first_episode_seed=1000)
+    env = GoalReachingGymEnv(PointMassTask(), REWARD, episode_steps=5, first_episode_seed=1000)
     check_env(env, skip_render_check=True)
     first, _ = env.reset(seed=3)
     second, _ = env.reset()
     again, _ = env.reset(seed=3)
     assert not (first == second).all() and (first == again).all()
+
+
+def test_gym_reward_follows_its_formula_and_episodes_truncate():
+    from torch_proxpi.priors.goal_env import GoalReachingGymEnv
+
+    env = GoalReachingGymEnv(PointMassTask(), REWARD, episode_steps=2, first_episode_seed=0)
+    obs, _ = env.reset(seed=0)
+    action = np.array([0.5, -0.5, 1.0], dtype=np.float32)
+    before = float(np.linalg.norm(obs[:2]))
+    obs, reward, terminated, truncated, info = env.step(action)
+    after = info["position_error"]
+    expected = (REWARD.progress * (before - after) - REWARD.distance * after
+                - REWARD.control * (0.25 + 0.25 + 0.25) + REWARD.precision * np.exp(-after / REWARD.precision_length))
+    assert reward == pytest.approx(expected, rel=1e-5)
+    assert not terminated and not truncated
+    assert env.step(action)[3]
+    with pytest.raises(ValueError, match="episode_steps=0"):
+        GoalReachingGymEnv(PointMassTask(), REWARD, episode_steps=0, first_episode_seed=0)
 
 
 def test_training_is_reproducible_and_exports_a_loadable_actor(tmp_path: Path):

@@ -7,5 +7,5 @@ reward:
   progress: 10.0
   distance: 0.1
   control: 0.01
-  success: 0.5
-  success_radius: 0.05
+  precision: 1.0
+  precision_length: 0.05
