@@ -28,11 +28,18 @@ def resolve_device(name: str) -> torch.device:
     return device
 
 
+INTERPOLATION_KEYS = ("rho", "reference_samples")
+
+
+def learned_prior_config(prior_cfg: DictConfig) -> dict:
+    """The prior config less the interpolation keys: what builds the learned prior itself."""
+    return {k: v for k, v in prior_cfg.items() if k not in INTERPOLATION_KEYS}
+
+
 def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, rollout_cost):
     """The configured learned prior, wrapped in the interpolation of eq. 28 when prior.rho is set."""
-    params = dict(cfg.prior)
-    rho, reference_samples = params.pop("rho", None), params.pop("reference_samples", None)
-    learned = instantiate(params, task=task, horizon=cfg.controller.T)
+    learned = instantiate(learned_prior_config(cfg.prior), task=task, horizon=cfg.controller.T)
+    rho, reference_samples = cfg.prior.get("rho"), cfg.prior.get("reference_samples")
     if rho is None:
         return learned
     low, high = task.action_bounds()

@@ -3,3 +3,6 @@
 _target_: torch_proxpi.priors.load_sac_prior
 # null: the committed priors/checkpoints/<task>_sac.pt (train with python -m torch_proxpi.priors.train_sac task=<task>)
 checkpoint: null
+# Eq. 28: U_p(rho) = (1 - rho) U_ref + rho U_sac, U_ref from a vanilla MPPI with reference_samples per replan.
+rho: null
+reference_samples: 128

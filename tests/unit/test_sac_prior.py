@@ -230,10 +230,12 @@ def test_missing_checkpoint_error_names_the_training_command():
 def test_prior_config_builds_the_horizon_prior(tmp_path: Path):
     from hydra.utils import instantiate
 
+    from torch_proxpi.cli import learned_prior_config
+
     path = save_actor(tmp_path / "prior.pt", make_actor(), "point_mass", {})
     with initialize_config_module(config_module="torch_proxpi.conf", version_base=None):
         cfg = compose(config_name="prior/sac", overrides=[f"prior.checkpoint={path}"])
-    prior = instantiate(cfg.prior, task=PointMassTask(), horizon=7)
+    prior = instantiate(learned_prior_config(cfg.prior), task=PointMassTask(), horizon=7)
     assert isinstance(prior, ClosedLoopPolicyPrior)
     assert prior(torch.zeros(2, 3), torch.ones(2, 2)).shape == (2, 7, 3)
 
