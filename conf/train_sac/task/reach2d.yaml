@@ -1,7 +1,7 @@
 name: reach2d
 env:
   _target_: torch_proxpi.tasks.reach2d.Reach2DTask
-total_timesteps: 80000
+total_timesteps: 60000
 episode_steps: 100
 reward:
   progress: 10.0
