@@ -31,7 +31,7 @@ class Reach2DScenario:
     # only short detour passes on the base side; a cylinder centred on the route left the outer
     # side open, where MPPI swung the end effector and jammed the links against it.
     obstacle_radius: float = 0.15  # [m] wide enough to close the outer side (the reach is 0.9)
-    overlap: float = 0.01  # [m] how deep the straight end-effector route cuts into the cylinder
+    overlap: float = 0.03  # [m] how deep the straight end-effector route cuts into the cylinder
     max_draws: int = 10_000  # rejection-sampling budget per seed
 
 
