@@ -55,7 +55,8 @@ def load_actor(path: str | Path, expected_task: str | None = None) -> TanhGaussi
     """Rebuild the actor from a checkpoint; ``expected_task`` guards against another task's observation layout."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"checkpoint {path} does not exist")
+        hint = f"; train one with: {training_command(expected_task)}" if expected_task else ""
+        raise FileNotFoundError(f"checkpoint {path} does not exist{hint}")
     payload = torch.load(path, map_location="cpu", weights_only=True)
     if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
         found = payload.get("format") if isinstance(payload, dict) else type(payload).__name__
