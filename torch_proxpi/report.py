@@ -101,8 +101,12 @@ def trajectory_figure(task: str, ood: bool, cell: dict[str, tuple[Path, dict]], 
     schemes = [s for s in SCHEME_ORDER if s in cell and (cell[s][0] / DIAGNOSTICS_NAME).exists()]
     if not schemes:
         return None
-    fig, axes = plt.subplots(1, len(schemes), figsize=(2.6 * len(schemes), 2.8), squeeze=False)
-    for ax, scheme in zip(axes[0], schemes):
+    columns = min(4, len(schemes))
+    rows = -(-len(schemes) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(2.8 * columns, 2.9 * rows), squeeze=False)
+    for ax in axes.flat[len(schemes):]:
+        ax.set_visible(False)
+    for ax, scheme in zip(axes.flat, schemes):
         folder, record = cell[scheme]
         with np.load(folder / DIAGNOSTICS_NAME) as diagnostics:
             path = diagnostics["positions"][seed_index]
@@ -118,9 +122,9 @@ def trajectory_figure(task: str, ood: bool, cell: dict[str, tuple[Path, dict]], 
         ax.set_title(f"{SCHEME_LABEL[scheme]} {'✓' if ok else '✗'}\np = {score:.3f}", fontsize=9,
                      color="k" if ok else "tab:red")
         ax.set_aspect("equal")
-        ax.set_xlabel("x [m]")
+        ax.set_xlabel("x [m]", fontsize=8)
+        ax.set_ylabel("y [m]", fontsize=8)
         ax.tick_params(labelsize=7)
-    axes[0][0].set_ylabel("y [m]")
     axes[0][0].legend(fontsize=7, loc="best")
     fig.suptitle(f"{TASK_LABEL.get(task, task)}, {'OOD' if ood else 'ID'}: executed trajectories (seed {seed_index})",
                  fontsize=10)
