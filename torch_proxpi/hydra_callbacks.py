@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from hydra.core.hydra_config import HydraConfig
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
@@ -20,8 +21,12 @@ def ensure_writable(directory: Path) -> None:
 
 
 class WritableOutput(Callback):
+    # The folder names interpolate ${hydra:...}, which resolves only once HydraConfig is set;
+    # Hydra sets it again, to the same config, when the job starts.
     def on_run_start(self, config: DictConfig, **kwargs: Any) -> None:
+        HydraConfig.instance().set_config(config)
         ensure_writable(Path(config.hydra.run.dir))
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        HydraConfig.instance().set_config(config)
         ensure_writable(Path(config.hydra.sweep.dir))
