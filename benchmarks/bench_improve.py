@@ -36,9 +36,9 @@ def rollout_cost(state: torch.Tensor, V: torch.Tensor) -> torch.Tensor:
     """state [B, 3], V [B, K, T, 3] -> S [B, K], summing the same running cost as pytorch_mppi."""
     x = state[:, None, :].expand(-1, V.shape[1], -1)
     total = torch.zeros(V.shape[:2], dtype=V.dtype)
-    for t in range(V.shape[2]):
-        x = step(x, V[:, :, t])
-        total = total + running_cost(x, V[:, :, t])
+    for action in V.unbind(dim=2):
+        x = step(x, action)
+        total = total + running_cost(x, action)
     return total
 
 

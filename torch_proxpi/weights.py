@@ -13,15 +13,15 @@ from torch import Tensor
 def softmax_weights(costs: Tensor, temperature: float) -> tuple[Tensor, Tensor]:
     """costs [B, K] -> (normalised weights [B, K], all_invalid [B] bool).
 
-    Weights are exp(-(S_k - min_j S_j) / lambda), normalised: the min-shift of eq. (7a).
+    Weights are exp(-(S_k - min_j S_j) / lambda), normalised: eq. (7a). The softmax subtracts the
+    largest logit, which is exactly that min-shift.
     """
     inf = float("inf")
     ranked = torch.nan_to_num(costs, nan=inf, posinf=inf, neginf=inf)
-    best = ranked.amin(dim=-1, keepdim=True)
-    all_invalid = torch.isinf(best)
-    unnormalised = torch.exp((torch.where(all_invalid, 0.0, best) - ranked) / temperature)
-    unnormalised = torch.where(all_invalid, 1.0, unnormalised)
-    return unnormalised / unnormalised.sum(dim=-1, keepdim=True), all_invalid.squeeze(-1)
+    all_invalid = torch.isinf(ranked).all(dim=-1, keepdim=True)
+    weights = torch.softmax(ranked / -temperature, dim=-1)
+    weights = torch.where(all_invalid, 1.0 / costs.shape[-1], weights)
+    return weights, all_invalid.squeeze(-1)
 
 
 def effective_sample_size(weights: Tensor) -> Tensor:
@@ -34,5 +34,5 @@ def weighted_mean(weights: Tensor, samples: Tensor) -> Tensor:
 
     Samples with zero weight never contribute, even when they hold NaN.
     """
-    finite = torch.where(weights[..., None, None] > 0, samples, torch.zeros_like(samples))
-    return torch.einsum("bk,bktu->btu", weights, finite)
+    finite = torch.where(weights[..., None, None] > 0, samples, 0.0)
+    return torch.bmm(weights.unsqueeze(1), finite.flatten(start_dim=2)).view(samples.shape[0], *samples.shape[2:])
