@@ -24,7 +24,8 @@ sac:
   train_freq: 1
   gradient_steps: 1
   ent_coef: auto
-  target_entropy: auto
+  # a task may set its own (task/<name>.yaml target_entropy); auto: -action_dim
+  target_entropy: ${oc.select:task.target_entropy,auto}
 
 eval:
   first_seed: 0

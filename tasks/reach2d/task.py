@@ -18,6 +18,10 @@ from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_points, reach2d
 from torch_proxpi.tasks.reach2d.scenario import Reach2DProblem, Reach2DScenario, sample_problem
 
 OBS_DIM = 11  # sin q (3), cos q (3), dq (3), end-effector-to-target vector (2)
+# The target vector enters the observation in decimetres: in metres the last few centimetres are
+# inputs of ~0.02 beside unit-scale sin/cos, too faint for the SAC prior to resolve, and it
+# stopped short of the target.
+TO_GOAL_UNIT = 0.1  # [m]
 
 
 class Reach2DTask(PlanarMujocoTask):
@@ -64,8 +68,8 @@ class Reach2DTask(PlanarMujocoTask):
         return residual_cost(states, scene, self.weights, self.robot)
 
     def observation(self, state: Tensor, goal: Tensor) -> Tensor:
-        """state [..., 6], goal [..., 2] -> [..., 11]: (sin q, cos q, dq, target - end effector)."""
+        """state [..., 6], goal [..., 2] -> [..., 11]: (sin q, cos q, dq, (target - end effector) / TO_GOAL_UNIT)."""
         self.check_observation_inputs(state, goal)
         q = state[..., :3]
-        to_goal = goal - self.joint_points(state)[..., -1, :]
+        to_goal = (goal - self.joint_points(state)[..., -1, :]) / TO_GOAL_UNIT
         return torch.cat((torch.sin(q), torch.cos(q), state[..., 3:], to_goal), dim=-1)

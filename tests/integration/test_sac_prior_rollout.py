@@ -24,8 +24,8 @@ def test_prior_alone_reaches_the_goal_in_distribution(task):
     prior = load_sac_prior(task, horizon=HORIZON)
     result = run_prior_only(task, prior.policy, SEEDS, ood=False)
     assert not result.collided.any()
-    # reach2d's prior stops a few centimetres short on some seeds (20-seed mean ~0.91), nav2d's ~0.999
-    assert result.progress.mean() > 0.85 and (result.progress > 0.8).all(), result.progress
+    # 50-seed means: reach2d's prior ~0.98 (worst seed ~0.92, about 1 cm short), nav2d's ~0.999
+    assert result.progress.mean() > 0.95 and (result.progress > 0.9).all(), result.progress
 
 
 def test_prior_alone_collides_with_the_ood_obstacle(task):

@@ -8,6 +8,7 @@ from torch_proxpi.tasks.base import Scene
 from torch_proxpi.tasks.reach2d import Reach2DTask
 from torch_proxpi.tasks.reach2d.cost import link_clearance
 from torch_proxpi.tasks.reach2d.robot import joint_coordinates, reach2d_mjcf
+from torch_proxpi.tasks.reach2d.task import TO_GOAL_UNIT
 
 TWIN_TOLERANCE = 1e-9  # float64: the twin is the same semi-implicit Euler step on the same equations
 
@@ -97,7 +98,7 @@ def test_observation_layout(task):
     obs = task.observation(state, torch.tensor([[1.0, 0.5]]))
     assert obs.shape == (1, task.obs_dim)
     assert torch.allclose(obs[0, 6:9], torch.tensor([1.0, 2.0, 3.0]))
-    assert torch.allclose(obs[0, 9:], torch.tensor([1.0 - task.robot.reach, 0.5]), atol=1e-6)
+    assert torch.allclose(obs[0, 9:], torch.tensor([1.0 - task.robot.reach, 0.5]) / TO_GOAL_UNIT, atol=1e-5)
     with pytest.raises(ValueError, match=r"state, goal: expected \[..., 6\] and \[..., 2\]"):
         task.observation(torch.zeros(1, 5), torch.zeros(1, 2))
 
