@@ -20,6 +20,5 @@ def run(tmp_path, task, scheme):
 @pytest.mark.parametrize("task", ["nav2d", "reach2d"])
 def test_warm_start_collides_where_proxpi_reaches(tmp_path, task):
     warm, prox = run(tmp_path, task, "warmstart"), run(tmp_path, task, "proxpi")
-    # The SAC prior slips past the reach2d cylinder on a few seeds (about 1 in 10), so most, not all.
-    assert warm["collisions"] >= 4 and warm["progress_mean"] < 0.35
+    assert warm["collisions"] == 6 and warm["progress_mean"] == 0.0
     assert prox["collisions"] == 0 and min(prox["progress"]) > 0.9
