@@ -27,7 +27,7 @@ scenario:
   # OOD cylinder: at the screening point, shifted away from the base so the straight route only
   # cuts its base side; the arm detours by a short dip towards the base.
   obstacle_radius: 0.15                # [m] covers the outer side, where the links would hit it
-  overlap: 0.03                        # [m] depth the straight end-effector route cuts into it (0.01: the SAC prior slips past on 9/50 seeds)
+  overlap: 0.03                        # [m] depth the straight end-effector route cuts into it (at 0.01 an earlier SAC prior slipped past on 9/50 seeds)
   max_draws: 10000
 cost:
   goal: 1.5         # per step, per metre from end effector to target
