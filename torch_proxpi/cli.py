@@ -17,9 +17,11 @@ from torch_proxpi import __version__
 from torch_proxpi.mppi import MPPI
 from torch_proxpi.prior_plan import PriorPlan
 from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
-from torch_proxpi.results import read_results, write_diagnostics, write_results, RESULTS_NAME
-from torch_proxpi.runner import run_episodes, trajectory_cost
+from torch_proxpi.results import RESULTS_NAME, read_results, write_diagnostics, write_results
+from torch_proxpi.runner import EpisodeLog, run_episodes, trajectory_cost
+from torch_proxpi.schemes import Scheme
 from torch_proxpi.tasks.base import Task
+
 
 def resolve_device(name: str) -> torch.device:
     device = torch.device(name)
@@ -36,18 +38,25 @@ def learned_prior_config(prior_cfg: DictConfig) -> dict:
     return {k: v for k, v in prior_cfg.items() if k not in INTERPOLATION_KEYS}
 
 
-def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, rollout_cost):
-    """The configured learned prior, wrapped in the interpolation of eq. 28 when prior.rho is set."""
+def make_mppi(cfg: DictConfig, task: Task, num_samples: int, sigma: torch.Tensor, temperature: float,
+              rollout_cost, scheme: Scheme | None = None) -> MPPI:
+    low, high = task.action_bounds()
+    return MPPI(horizon=cfg.controller.T, action_dim=task.action_dim, num_samples=num_samples, sigma=sigma,
+                temperature=temperature, scheme=scheme, noise=cfg.controller.noise, action_low=low,
+                action_high=high, rollout_cost=rollout_cost)
+
+
+def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, task_cost):
+    """The configured learned prior, wrapped in the interpolation of eq. 28 when prior.rho is set.
+
+    The reference of eq. 28 is a vanilla MPPI at the task's own sigma and lambda, reference_samples rollouts.
+    """
     learned = instantiate(learned_prior_config(cfg.prior), task=task, horizon=cfg.controller.T)
-    rho, reference_samples = cfg.prior.get("rho"), cfg.prior.get("reference_samples")
+    rho = cfg.prior.get("rho")
     if rho is None:
         return learned
-    low, high = task.action_bounds()
-    reference = ReferencePlanner(MPPI(
-        horizon=cfg.controller.T, action_dim=task.action_dim, num_samples=reference_samples, sigma=sigma,
-        temperature=cfg.task.controller_defaults.lam, noise=cfg.controller.noise, action_low=low, action_high=high,
-        rollout_cost=rollout_cost))
-    return InterpolatedPrior(reference, learned, rho)
+    reference = make_mppi(cfg, task, cfg.prior.reference_samples, sigma, cfg.task.controller_defaults.lam, task_cost)
+    return InterpolatedPrior(ReferencePlanner(reference), learned, rho)
 
 
 def prior_planner(prior, with_log_prob: bool):
@@ -87,7 +96,6 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
         return record
     device = resolve_device(cfg.device)
     dtype = torch.get_default_dtype()
-    choices = HydraConfig.get().runtime.choices
 
     task: Task = instantiate(cfg.task, _convert_="all")
     seeds = list(range(cfg.seed, cfg.seed + cfg.seeds))
@@ -96,7 +104,7 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     scene = env.scene.to(device, dtype)
     scheme = instantiate(cfg.scheme)
     if scheme.needs_log_prob and cfg.prior.get("rho") is not None:
-        raise ValueError(f"{choices.scheme} needs the prior's likelihood, which the interpolated prior "
+        raise ValueError(f"{type(scheme).__name__} needs the prior's likelihood, which the interpolated prior "
                          f"(prior.rho={cfg.prior.rho}) does not have")
     task_sigma = torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=dtype)
     task_cost = trajectory_cost(task, model, scene)
@@ -104,14 +112,8 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     if isinstance(prior, InterpolatedPrior):
         prior.reset(len(seeds), seeds)
 
-    low, high = task.action_bounds()
-    controller = MPPI(
-        horizon=cfg.controller.T, action_dim=task.action_dim, num_samples=cfg.controller.K,
-        sigma=task_sigma * cfg.controller.sigma_scale,
-        temperature=cfg.controller.lam, scheme=scheme, noise=cfg.controller.noise,
-        action_low=low, action_high=high,
-        rollout_cost=trajectory_cost(task, model, scene, residual=scheme.uses_residual_cost),
-    ).to(device)
+    controller = make_mppi(cfg, task, cfg.controller.K, task_sigma * cfg.controller.sigma_scale, cfg.controller.lam,
+                           trajectory_cost(task, model, scene, residual=scheme.uses_residual_cost), scheme).to(device)
     plan = prior_planner(prior, scheme.needs_log_prob) if prior is not None else None
 
     start = time.perf_counter()
@@ -120,22 +122,30 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
                        name=task.name, show_progress=cfg.show_progress)
     wall = time.perf_counter() - start
 
+    record = results_record(cfg, scheme, uses_prior=prior is not None, log=log, wall=wall,
+                            steps=task.episode_steps, device=device)
+    write_diagnostics(output_dir, log.arrays())
+    write_results(output_dir, record)
+    return record
+
+
+def results_record(cfg: DictConfig, scheme: Scheme, uses_prior: bool, log: EpisodeLog, wall: float, steps: int,
+                   device: torch.device) -> dict:
+    """The results.json record of DESIGN.md section 3, plus seed, backend and ESS quartiles."""
+    choices = HydraConfig.get().runtime.choices
     own_ess = log.ess_over_k_quartiles()
-    record = {
+    return {
         "task": choices.task, "ood": bool(cfg.task.ood), "scheme": choices.scheme,
-        "prior": choices.prior if prior is not None else None, "seeds": cfg.seeds, "seed": cfg.seed,
+        "prior": choices.prior if uses_prior else None, "seeds": cfg.seeds, "seed": cfg.seed,
         "K": cfg.controller.K, "T": cfg.controller.T, "sigma_scale": cfg.controller.sigma_scale,
         "lam": cfg.controller.lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
         "progress": log.progress.tolist(), "progress_mean": float(np.mean(log.progress)),
         "progress_std": float(np.std(log.progress)), "collisions": int(log.collided.sum()),
         "ess_over_k_median": own_ess[1], "ess_over_k_quartiles": own_ess,
         "task_ess_over_k_quartiles": log.ess_over_k_quartiles(common=True), "reset_fraction": log.reset_fraction(),
-        "wall_s": wall, "control_steps_per_s": cfg.seeds * task.episode_steps / wall,
+        "wall_s": wall, "control_steps_per_s": cfg.seeds * steps / wall,
         "device": str(device), "backend": cfg.controller.backend, "version": __version__,
     }
-    write_diagnostics(output_dir, log.arrays())
-    write_results(output_dir, record)
-    return record
 
 
 @hydra.main(config_path="pkg://torch_proxpi.conf", config_name="config", version_base="1.3")
