@@ -131,6 +131,7 @@ def trajectory_figure(task: str, ood: bool, cell: dict[str, tuple[Path, dict]], 
     fig.tight_layout()
     path = out / f"trajectories_{task}_{'ood' if ood else 'id'}.png"
     fig.savefig(path, dpi=130)
+    fig.savefig(path.with_suffix(".pdf"))
     plt.close(fig)
     return path
 
@@ -178,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
         for (task, ood), cell in sorted(cells.items()):
             figure = trajectory_figure(task, ood, cell, out)
             if figure is not None:
-                summary.append(f"- `{figure.name}`: executed trajectories per scheme, seed 0")
+                summary.append(f"- `{figure.name}` (and .pdf): executed trajectories per scheme, seed 0")
         if any(r["ood"] for r in records):
             path, numbers = ess_bars(records, out, SCHEME_LABEL, SCHEME_ORDER)
             summary.append(f"- `{path.name}` (and .pdf): ESS/K [q25, median, q75] under the task cost at a "
