@@ -72,12 +72,13 @@ def run_episodes(env: Env, controller: MPPI, plan: Optional[PlanFn], task_cost, 
     task cost alone, so that their ESS compare (Sec. IV-H).
     """
     dtype, device = controller.sigma.dtype, controller.sigma.device
+    scene = env.scene.to(device, dtype)  # the prior runs beside the controller, on its device
     state = env.reset().to(device, dtype)
     controller.reset(env.batch_size, seeds=seeds)
     ess, task_ess, nominal_cost, prior_cost = [], [], [], []
     with torch.no_grad():
         for _ in tqdm(range(steps), desc=name, disable=not show_progress, leave=False):
-            prior = plan(state, env.scene) if plan is not None else None
+            prior = plan(state, scene) if plan is not None else None
             candidates = [controller.nominal] + ([prior.actions] if prior is not None else [])
             costs = task_cost(state, torch.stack(candidates, dim=1))
             nominal_cost.append(costs[:, 0])
