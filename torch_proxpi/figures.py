@@ -19,13 +19,22 @@ SWEEPS = {  # results key -> (axis label, log axis)
 }
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot on the file-only Agg backend (no screen needed), imported on first use."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save_figure(fig, path: Path) -> Path:
+    """PNG at ``path`` and a PDF beside it, then free the figure."""
+    fig.savefig(path, dpi=130)
+    fig.savefig(path.with_suffix(".pdf"))
+    pyplot().close(fig)
+    return path
 
 
 def swept_parameters(records: list[dict]) -> list[str]:
@@ -65,7 +74,7 @@ def transition_range(points: list[tuple]) -> tuple[float, float] | None:
 
 def sweep_figure(records: list[dict], key: str, out: Path, labels: dict[str, str]) -> tuple[Path, dict]:
     """Progress vs the swept key per task (top row); for rho also ESS/K (bottom row, Fig. 3b)."""
-    plt = _pyplot()
+    plt = pyplot()
     data = series(records, key)
     tasks = sorted(data)
     rows = 2 if key == "rho" else 1
@@ -100,16 +109,12 @@ def sweep_figure(records: list[dict], key: str, out: Path, labels: dict[str, str
     if rows == 2:
         axes[1][0].legend(fontsize=8)
     fig.tight_layout()
-    path = out / f"sweep_{key}.png"
-    fig.savefig(path, dpi=130)
-    fig.savefig(path.with_suffix(".pdf"))
-    plt.close(fig)
-    return path, data
+    return save_figure(fig, out / f"sweep_{key}.png"), data
 
 
 def ess_bars(records: list[dict], out: Path, labels: dict[str, str], order: list[str]) -> tuple[Path, dict]:
     """Fig. 8: ESS/K under the task cost alone and a common temperature, per scheme, OOD; GPC-CEM omitted."""
-    plt = _pyplot()
+    plt = pyplot()
     by_task: dict = defaultdict(dict)
     for r in records:
         if r["ood"] and r["scheme"] != "gpc_cem" and r.get("task_ess_over_k_quartiles"):
@@ -128,8 +133,4 @@ def ess_bars(records: list[dict], out: Path, labels: dict[str, str], order: list
         ax.legend(fontsize=8)
         numbers[task] = {s: by_task[task][s][0] for s in schemes}
     fig.tight_layout()
-    path = out / "ess_common_cost.png"
-    fig.savefig(path, dpi=130)
-    fig.savefig(path.with_suffix(".pdf"))
-    plt.close(fig)
-    return path, numbers
+    return save_figure(fig, out / "ess_common_cost.png"), numbers

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from torch_proxpi.figures import ess_bars, sweep_figure, swept_parameters
+from torch_proxpi.figures import ess_bars, pyplot, save_figure, sweep_figure, swept_parameters
 from torch_proxpi.results import DIAGNOSTICS_NAME, RESULTS_NAME, read_results
 
 SCHEME_ORDER = ["vanilla", "warmstart", "mixture", "mixture_elite", "blend", "gpc_cem", "residual_mppi", "proxpi"]
@@ -93,11 +93,7 @@ def tables(cells) -> tuple[str, str]:
 
 def trajectory_figure(task: str, ood: bool, cell: dict[str, tuple[Path, dict]], out: Path, seed_index: int = 0):
     """Executed path of one seed per scheme, with its obstacles and goal (Fig. 2, first two columns)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     schemes = [s for s in SCHEME_ORDER if s in cell and (cell[s][0] / DIAGNOSTICS_NAME).exists()]
     if not schemes:
         return None
@@ -129,11 +125,7 @@ def trajectory_figure(task: str, ood: bool, cell: dict[str, tuple[Path, dict]], 
     fig.suptitle(f"{TASK_LABEL.get(task, task)}, {'OOD' if ood else 'ID'}: executed trajectories (seed {seed_index})",
                  fontsize=10)
     fig.tight_layout()
-    path = out / f"trajectories_{task}_{'ood' if ood else 'id'}.png"
-    fig.savefig(path, dpi=130)
-    fig.savefig(path.with_suffix(".pdf"))
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / f"trajectories_{task}_{'ood' if ood else 'id'}.png")
 
 
 def sweep_table(key: str, data: dict) -> str:
