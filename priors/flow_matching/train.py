@@ -1,0 +1,106 @@
+"""Train the FR3 flow prior on the IK demonstrations (1 CPU thread, a few minutes).
+
+    python -m torch_proxpi.priors.flow_matching.demos            # outputs/fr3_demos.pt
+    python -m torch_proxpi.priors.flow_matching.train            # priors/checkpoints/fr3_flow.pt
+
+Every control step of a demonstration is one example: condition (q, dq, commanded pose), target the
+next T demonstrated joint-position targets (the goal held past the reach's end).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import time
+from pathlib import Path
+
+import torch
+from torch import Tensor
+
+from torch_proxpi.priors.flow_matching.checkpoint import (DEFAULT_CHECKPOINT, TRAINING_COMMAND, check_trained_on,
+                                                          save_flow)
+from torch_proxpi.priors.flow_matching.model import PlanFlow, condition_features
+from torch_proxpi.priors.flow_matching.task_config import load_task_config
+
+
+class DemoWindows:
+    """Every (demonstration, step) pair within the demo's length, gathered into batches."""
+
+    def __init__(self, data: dict, horizon: int):
+        self.q, self.dq, self.targets = data["q"], data["dq"], data["targets"]
+        self.goal_position, self.goal_quat = data["goal_position"], data["goal_quat"]
+        steps = self.q.shape[1]
+        valid = torch.arange(steps)[None] < data["length"][:, None]
+        self.demo, self.step = valid.nonzero(as_tuple=True)
+        self.horizon, self.steps = horizon, steps
+
+    def __len__(self) -> int:
+        return len(self.demo)
+
+    def batch(self, index: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+        """(condition [B, 23], q [B, 7], plan [B, T, 7])."""
+        i, t = self.demo[index], self.step[index]
+        ahead = (t[:, None] + torch.arange(self.horizon)[None]).clamp(max=self.steps - 1)
+        q = self.q[i, t]
+        condition = condition_features(q, self.dq[i, t], self.goal_position[i], self.goal_quat[i])
+        return condition, q, self.targets[i[:, None], ahead]
+
+
+def train(data: dict, horizon: int, steps: int, batch: int, lr: float, hidden: int, layers: int,
+          seed: int, log=print) -> tuple[PlanFlow, float]:
+    generator = torch.Generator().manual_seed(seed)
+    torch.manual_seed(seed)
+    windows = DemoWindows(data, horizon)
+    flow = PlanFlow(horizon, hidden=hidden, layers=layers)
+    everything = windows.batch(torch.arange(len(windows)))
+    flow.set_statistics(everything[0], everything[2] - everything[1][:, None])
+    optimiser = torch.optim.AdamW(flow.parameters(), lr=lr, weight_decay=1e-5)
+    schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, max_lr=lr, total_steps=steps, pct_start=0.05)
+    start = time.perf_counter()
+    running = None
+    for step in range(1, steps + 1):
+        index = torch.randint(len(windows), (batch,), generator=generator)
+        loss = flow.loss(*windows.batch(index), generator=generator)
+        optimiser.zero_grad(set_to_none=True)
+        loss.backward()
+        optimiser.step()
+        schedule.step()
+        running = loss.item() if running is None else 0.98 * running + 0.02 * loss.item()
+        if step % 1000 == 0 or step == steps:
+            log(f"step {step}/{steps}: loss {running:.4f}, {time.perf_counter() - start:.0f} s")
+    return flow, time.perf_counter() - start
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", type=Path, default=Path("outputs/fr3_demos.pt"))
+    parser.add_argument("--out", type=Path, default=DEFAULT_CHECKPOINT)
+    parser.add_argument("--horizon", type=int, default=20, help="T of the plans (Table I)")
+    parser.add_argument("--steps", type=int, default=20_000)
+    parser.add_argument("--batch", type=int, default=512)
+    parser.add_argument("--lr", type=float, default=2e-3)
+    parser.add_argument("--hidden", type=int, default=256)
+    parser.add_argument("--layers", type=int, default=3)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--threads", type=int, default=1)
+    args = parser.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    if not args.data.is_file():
+        raise FileNotFoundError(f"--data {args.data} does not exist; generate it with: "
+                                f"python -m torch_proxpi.priors.flow_matching.demos --out {args.data}")
+    data = torch.load(args.data, weights_only=True)
+    task_config = load_task_config()
+    check_trained_on(data["task_config"], task_config, args.data)
+    flow, wall_s = train(data, args.horizon, args.steps, args.batch, args.lr, args.hidden, args.layers, args.seed)
+    metadata = {
+        "command": TRAINING_COMMAND,
+        "arguments": {k: str(v) for k, v in vars(args).items()},
+        "data_sha256": hashlib.sha256(args.data.read_bytes()).hexdigest(),
+        "demos": int(len(data["length"])), "demo_steps": int(data["length"].sum()),
+        "demo_wall_s": float(data["wall_s"]), "train_wall_s": wall_s, "torch": str(torch.__version__),
+    }
+    save_flow(args.out, flow, task_config, metadata)
+    print(f"wrote {args.out} ({args.out.stat().st_size / 1e3:.0f} kB) after {wall_s:.0f} s")
+
+
+if __name__ == "__main__":
+    main()

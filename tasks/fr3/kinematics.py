@@ -1,0 +1,73 @@
+"""pytorch-kinematics for the FR3, built from the same MjSpec as the MuJoCo model.
+
+pytorch-kinematics 0.10 with mujoco 4 needs two work-arounds, both here and nowhere else:
+
+* ``build_chain_from_mjcf`` looks joint types up in ``JOINT_TYPE_MAP``, keyed by ``mujoco.mjtJoint``
+  members, with the ``np.int32`` that mujoco 4's ``joint.type[0]`` returns, and raises
+  ``KeyError: np.int32(3)``. The map is swapped for a plain-int-keyed copy for the duration of the build.
+* It compiles the MJCF text it is given with ``MjModel.from_xml_string``, where a mesh file resolves
+  only through ``assets``: the XML is written with an empty mesh directory and every mesh file is
+  passed in ``assets`` under its own name.
+"""
+from __future__ import annotations
+
+from contextlib import contextmanager
+from pathlib import Path
+
+import mujoco
+import pytorch_kinematics as pk
+import pytorch_kinematics.mjcf as pk_mjcf
+import torch
+from torch import Tensor
+
+from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, JOINTS, fr3_spec
+
+
+@contextmanager
+def _int_keyed_joint_types():
+    original = pk_mjcf.JOINT_TYPE_MAP
+    # Only int keys: merged into the original, an int equal to a member would keep the member's key.
+    pk_mjcf.JOINT_TYPE_MAP = {int(kind): name for kind, name in original.items()}
+    try:
+        yield
+    finally:
+        pk_mjcf.JOINT_TYPE_MAP = original
+
+
+def mjcf_with_assets(spec: mujoco.MjSpec) -> tuple[str, dict[str, bytes]]:
+    """(MJCF text, {mesh file: bytes}) that ``MjModel.from_xml_string(text, assets=...)`` compiles anywhere."""
+    mesh_dir = Path(spec.meshdir)
+    assets = {mesh.file: (mesh_dir / mesh.file).read_bytes() for mesh in spec.meshes}
+    portable = spec.copy()
+    portable.meshdir = ""
+    portable.assets = assets  # to_xml compiles the spec first
+    return portable.to_xml(), assets
+
+
+def fr3_chain(dtype: torch.dtype | None = None, device: torch.device | str = "cpu") -> pk.SerialChain:
+    """The FR3 from its base to the end-effector site, joints in the order of :data:`JOINTS`."""
+    xml, assets = mjcf_with_assets(fr3_spec("fr3"))
+    with _int_keyed_joint_types():
+        chain = pk.build_chain_from_mjcf(xml, assets=assets)
+    serial = pk.SerialChain(chain, END_EFFECTOR)
+    names = tuple(serial.get_joint_parameter_names())
+    if names != JOINTS:
+        raise RuntimeError(f"FR3 chain: expected joints {JOINTS}, got {names}")
+    return serial.to(dtype=dtype or torch.get_default_dtype(), device=device)
+
+
+def end_effector_pose(chain: pk.SerialChain, q: Tensor) -> tuple[Tensor, Tensor]:
+    """q [..., 7] -> (position [..., 3], rotation matrix [..., 3, 3]) of the end-effector site."""
+    matrix = chain.forward_kinematics(q.reshape(-1, q.shape[-1])).get_matrix()
+    return matrix[:, :3, 3].reshape(*q.shape[:-1], 3), matrix[:, :3, :3].reshape(*q.shape[:-1], 3, 3)
+
+
+def rotation_matrix(quat: Tensor) -> Tensor:
+    """Unit quaternions (w, x, y, z) [..., 4] -> rotation matrices [..., 3, 3] (MuJoCo's convention)."""
+    return pk.quaternion_to_matrix(quat)
+
+
+def quaternion(matrix: Tensor) -> Tensor:
+    """Rotation matrices [..., 3, 3] -> unit quaternions (w, x, y, z) [..., 4] with w >= 0."""
+    q = pk.matrix_to_quaternion(matrix)
+    return torch.where(q[..., :1] < 0, -q, q)

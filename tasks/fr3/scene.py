@@ -1,0 +1,106 @@
+"""The FR3 scene composed in code: Menagerie's FR3 on its floor, a target marker, and in OOD a sphere.
+
+MuJoCo precomputes the bounding volumes of static world geoms at compile time, so an obstacle moved
+after compiling would keep its old box and detect no contacts: every seed's model is compiled with its
+obstacle in place (:func:`compile_scene`). The target marker is a visual-only mocap body, so one
+compiled model serves every target.
+
+Sensors the planning cost reads, at each control-step boundary of a rollout:
+
+* ``ee_pos`` [3], ``ee_quat`` [4]: pose of the end-effector site;
+* ``floor_contact`` [2]: (found, distance) of the arm's deepest contact with the floor;
+* ``obstacle_contact`` [2] (OOD only): the same with the obstacle, which reports contacts from
+  ``clearance`` away on (its ``gap``) without pushing back until they touch.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, LINKS, fr3_spec
+
+TARGET = "target"
+OBSTACLE = "obstacle"
+FLOOR = "floor"  # Menagerie's scene.xml names its ground plane so
+# contact sensor: report (found, dist) of the single contact of least distance
+_CONTACT_DATA_FOUND_DIST = 1 | 8
+_CONTACT_REDUCE_MINDIST = 1
+
+
+@dataclass(frozen=True)
+class Sphere:
+    """A spherical obstacle: centre (x, y, z) in the world [m] and radius [m]."""
+
+    centre: tuple[float, float, float]
+    radius: float
+
+    def __post_init__(self):
+        if len(self.centre) != 3 or not self.radius > 0:
+            raise ValueError(f"Sphere: expected a centre (x, y, z) and a radius > 0, got {self.centre} and {self.radius}")
+
+
+def compose_scene(obstacle: Sphere | None, timestep: float | None = None, clearance: float = 0.05) -> mujoco.MjSpec:
+    """FR3 + floor + target marker (+ obstacle), with the planning sensors; ``timestep`` None keeps Menagerie's."""
+    spec = fr3_spec("scene")
+    if timestep is not None:
+        spec.option.timestep = timestep
+    _add_target_marker(spec)
+    _add_contact_sensor(spec, "floor_contact", FLOOR)
+    if obstacle is not None:
+        body = spec.worldbody.add_body(name=OBSTACLE, pos=list(obstacle.centre))
+        body.add_geom(name=OBSTACLE, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[obstacle.radius, 0, 0],
+                      rgba=[0.85, 0.3, 0.25, 1.0], gap=clearance)
+        _add_contact_sensor(spec, "obstacle_contact", OBSTACLE)
+    spec.add_sensor(name="ee_pos", type=mujoco.mjtSensor.mjSENS_FRAMEPOS, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname=END_EFFECTOR)
+    spec.add_sensor(name="ee_quat", type=mujoco.mjtSensor.mjSENS_FRAMEQUAT, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname=END_EFFECTOR)
+    return spec
+
+
+def compile_scene(obstacle: Sphere | None, timestep: float | None = None, clearance: float = 0.05) -> mujoco.MjModel:
+    return compose_scene(obstacle, timestep, clearance).compile()
+
+
+def _add_target_marker(spec: mujoco.MjSpec) -> None:
+    """A small triad (x red, y green, z blue) that never collides."""
+    marker = spec.worldbody.add_body(name=TARGET, mocap=True)
+    visual = dict(contype=0, conaffinity=0, group=1)
+    marker.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.015, 0, 0], rgba=[1, 0.8, 0.1, 0.9], **visual)
+    for axis, rgba in zip(np.eye(3), ([1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 1])):
+        marker.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *(0.06 * axis)], size=[0.004, 0, 0],
+                        rgba=rgba, **visual)
+
+
+def _add_contact_sensor(spec: mujoco.MjSpec, name: str, geom: str) -> None:
+    # objtype XBODY is "subtree1": every link from fr3_link1 on
+    spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_XBODY,
+                    objname=LINKS[0], reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=geom,
+                    intprm=[_CONTACT_DATA_FOUND_DIST, _CONTACT_REDUCE_MINDIST, 1])
+
+
+def sensor_slices(model: mujoco.MjModel) -> dict[str, slice]:
+    """{sensor name: its slice of ``sensordata``}."""
+    out = {}
+    for i in range(model.nsensor):
+        s = model.sensor(i)
+        out[s.name] = slice(int(s.adr[0]), int(s.adr[0] + s.dim[0]))
+    return out
+
+
+def robot_geoms(model: mujoco.MjModel) -> np.ndarray:
+    """[ngeom] bool: the geom belongs to a moving arm link."""
+    link_ids = {model.body(name).id for name in LINKS}
+    return np.isin(model.geom_bodyid, list(link_ids))
+
+
+def scene_models(obstacles: list[Sphere | None], timestep: float | None = None,
+                 clearance: float = 0.05) -> list[mujoco.MjModel]:
+    """One model per seed, each compiled with its own obstacle in place; equal obstacles (or none) share one."""
+    compiled: dict[Sphere | None, mujoco.MjModel] = {}
+    for obstacle in obstacles:
+        if obstacle not in compiled:
+            compiled[obstacle] = compile_scene(obstacle, timestep, clearance)
+    return [compiled[obstacle] for obstacle in obstacles]
