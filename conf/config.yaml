@@ -11,6 +11,7 @@ seed: 0          # the first seed: a run uses seed .. seed + seeds - 1
 device: cpu
 threads: 1       # torch CPU threads: the batches are small, and more threads than cores stall each other
 show_progress: true
+diagnostics: true  # S(U^-), S(U_p) and the common-cost ESS per replan, off the control path (timed apart)
 resume: true     # skip a run whose valid results.json is already in its output dir
 
 hydra:

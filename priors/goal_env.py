@@ -61,7 +61,7 @@ class GoalReachingGymEnv(gym.Env):
         self._env = self.task.make_env([next(self._episode_seeds)], ood=False)
         state = self._env.reset()
         self._state_dtype = state.dtype
-        self._error = float(self._env.position_error()[0])
+        self._error = float(self.task.position_error(self._env)[0])
         self._steps = 0
         return self._observe(self._env, state), {}
 
@@ -70,7 +70,7 @@ class GoalReachingGymEnv(gym.Env):
             raise RuntimeError("step() called before reset()")
         action = np.clip(action, self.action_space.low, self.action_space.high)
         state = self._env.step(torch.as_tensor(action, dtype=self._state_dtype).reshape(1, -1))
-        error = float(self._env.position_error()[0])
+        error = float(self.task.position_error(self._env)[0])
         weights = self.reward
         reward = (
             weights.progress * (self._error - error)
@@ -84,4 +84,4 @@ class GoalReachingGymEnv(gym.Env):
         return self._observe(self._env, state), reward, False, truncated, {"position_error": error}
 
     def _observe(self, env: Env, state: torch.Tensor) -> np.ndarray:
-        return self.task.observation(state, env.scene.goal)[0].detach().cpu().numpy().astype(np.float32)
+        return self.task.observation(state, env.scene)[0].detach().cpu().numpy().astype(np.float32)

@@ -12,6 +12,7 @@ import torch
 from torch import Tensor, nn
 
 from torch_proxpi.mppi import MPPI
+from torch_proxpi.tasks.base import Scene
 
 # The reference draws its own noise stream, never the draws of the controller under test.
 REFERENCE_SEED_OFFSET = 1_000_003
@@ -29,7 +30,7 @@ class ReferencePlanner(nn.Module):
     def reset(self, batch_size: int, seeds: Sequence[int]) -> None:
         self.controller.reset(batch_size, seeds=[REFERENCE_SEED_OFFSET + int(s) for s in seeds])
 
-    def forward(self, state: Tensor, goal: Tensor) -> Tensor:
+    def forward(self, state: Tensor, scene: Scene) -> Tensor:
         _, info = self.controller(state)
         return info["nominal"]
 
@@ -42,9 +43,12 @@ class InterpolatedPrior(nn.Module):
         if not 0.0 <= rho <= 1.0:
             raise ValueError(f"rho must be in [0, 1], got {rho}")
         self.reference, self.learned, self.rho = reference, learned, float(rho)
+        self.horizon, self.action_dim = learned.horizon, learned.action_dim
+        self.source_files = learned.source_files
 
     def reset(self, batch_size: int, seeds: Sequence[int]) -> None:
         self.reference.reset(batch_size, seeds)
+        self.learned.reset(batch_size, seeds)
 
-    def forward(self, state: Tensor, goal: Tensor) -> Tensor:
-        return torch.lerp(self.reference(state, goal), self.learned(state, goal), self.rho)
+    def forward(self, state: Tensor, scene: Scene) -> Tensor:
+        return torch.lerp(self.reference(state, scene), self.learned(state, scene), self.rho)

@@ -10,6 +10,9 @@ from torch_proxpi.tasks.base import Task
 
 def load_sac_prior(task: Task, horizon: int, checkpoint: str | None = None) -> ClosedLoopPolicyPrior:
     """checkpoint: a path, or None for the package's priors/checkpoints/<task.name>_sac.pt."""
+    dynamics = task.dynamics()
+    if dynamics is None:
+        raise ValueError(f"prior=sac rolls its policy out through a torch twin, which task {task.name!r} lacks")
     path = Path(checkpoint) if checkpoint is not None else sac_checkpoint_path(task.name)
     actor = load_actor(path, expected_task=task.name)
-    return ClosedLoopPolicyPrior(actor, task.dynamics(), task.observation, horizon)
+    return ClosedLoopPolicyPrior(actor, dynamics, task.observation, horizon, source_files=(path,))

@@ -1,39 +1,100 @@
-"""The contract between a task, its priors, the controller and the episode runner.
+"""The contract between a platform, its priors, the controller and the episode runner.
 
-A task owns three things, all batched over ``B`` independent problems (seeds):
+A platform is one folder under ``tasks/`` plus its config. Its :class:`Task` builds, all batched over
+``B`` independent problems (seeds):
 
-* an :class:`Env`, the plant that is actually stepped (MuJoCo for the simulated
-  platforms, the FR3 through ``hardware/`` on the robot);
-* a :class:`PlanningModel`, which the controller rolls sampled control sequences
-  ``V [B, K, T, nu]`` through to get predicted states;
-* a batched cost on those predictions, ``S [B, K]``.
+* an :class:`Env`, the plant that is actually stepped (MuJoCo for the simulated platforms, the FR3
+  through ``hardware/`` on the robot), which records an :class:`EpisodeTrace`;
+* a :class:`PlanningModel`, through which the controller's samples ``V [B, K, T, nu]`` are rolled out;
+* a batched cost on those predictions, ``S [B, K]``, and its own progress metric (eqs. 24-27).
 
-The controller never sees any of this: the runner turns them into one
-``cost_fn(V) -> S`` per replan.
+The command and the geometry of an episode (a goal pose, a commanded height, obstacles) are the
+task's own :class:`Scene`. What a task lacks (a torch twin, a residual cost, an observation for a
+policy prior) is ``None``, and whatever needs it refuses with a clear message. The controller sees
+none of this: the runner turns it into one ``cost_fn(V) -> S`` per replan.
 """
 from __future__ import annotations
 
+import dataclasses
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
-from typing import Protocol, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Optional, Protocol
 
 import torch
 from torch import Tensor
 
+CostFn = Callable[[Tensor, Tensor, Tensor, "Scene"], Tensor]  # (state, predicted, actions, scene) -> S [B, K]
+
 
 @dataclass(frozen=True)
 class Scene:
-    """Per-problem geometry of an episode: what the cost and the prior's observation need.
+    """Per-problem command and geometry of an episode; every tensor field has leading dim B.
+
+    Tasks subclass it with their own fields; ``to`` and ``select`` work for any of them.
+    """
+
+    def tensors(self) -> dict[str, Tensor]:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if isinstance(getattr(self, f.name), Tensor)}
+
+    def to(self, device: torch.device | str, dtype: torch.dtype | None = None) -> "Scene":
+        """Tensors moved to ``device``; floating ones cast to ``dtype`` when given."""
+        def move(t: Tensor) -> Tensor:
+            return t.to(device, dtype) if dtype is not None and t.is_floating_point() else t.to(device)
+        return dataclasses.replace(self, **{k: move(v) for k, v in self.tensors().items()})
+
+    def select(self, index: Tensor | Sequence[int]) -> "Scene":
+        """The problems at ``index`` (a subset of the batch)."""
+        return dataclasses.replace(self, **{k: v[index] for k, v in self.tensors().items()})
+
+    @property
+    def batch_size(self) -> int:
+        return next(iter(self.tensors().values())).shape[0]
+
+    def check_batch(self, batch: int) -> None:
+        """Every tensor holds ``batch`` problems."""
+        sizes = {k: v.shape[0] if v.dim() else None for k, v in self.tensors().items()}
+        if any(n != batch for n in sizes.values()):
+            raise ValueError(f"scene: expected {batch} problems in every field, got {sizes}")
+
+    def arrays(self) -> dict[str, Any]:
+        """numpy copies of the tensors, for the diagnostics file."""
+        return {k: v.detach().cpu().numpy() for k, v in self.tensors().items()}
+
+
+@dataclass(frozen=True)
+class PlanarScene(Scene):
+    """nav2d / reach2d: a 2-D goal and circular obstacles in the plane.
 
     goal:      [B, 2] target position in the world (nav2d) or task space (reach2d).
-    obstacles: [B, M, 3] circles (x, y, radius) in the world plane; M = 0 in distribution.
+    obstacles: [B, M, 3] circles (x, y, radius); M = 0 in distribution.
     """
 
     goal: Tensor
     obstacles: Tensor
 
-    def to(self, device: torch.device | str, dtype: torch.dtype | None = None) -> "Scene":
-        return Scene(self.goal.to(device, dtype), self.obstacles.to(device, dtype))
+
+@dataclass
+class EpisodeTrace:
+    """What an episode recorded, from reset on (N control steps taken so far).
+
+    states:         [B, N + 1, nx] the state after reset and after every step.
+    signals:        task-named measurements, each [B, N + 1, ...] (e.g. "positions", "ee_pos", "base_height").
+    collided:       [B] bool, sticky.
+    collision_step: [B] long, the first step with an obstacle contact (0 = at reset), -1 when none.
+    info:           anything else the plant reports (a hardware loop's missed deadlines, a safety stop).
+    """
+
+    states: Tensor
+    signals: dict[str, Tensor]
+    collided: Tensor
+    collision_step: Tensor
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def steps(self) -> int:
+        return self.states.shape[1] - 1
 
 
 class Dynamics(Protocol):
@@ -44,20 +105,32 @@ class Dynamics(Protocol):
 
 
 class PlanningModel(Protocol):
-    """Predicts the states a batch of control sequences produces from the current states."""
+    """Predicts what a batch of control sequences does from the current states."""
 
     def rollout(self, state: Tensor, actions: Tensor) -> Tensor:
-        """state [B, nx], actions [B, K, T, nu] -> states [B, K, T, nx], the state after each step."""
+        """state [B, nx], actions [B, K, T, nu] -> predictions [B, K, T, n], one per control step, in
+        the layout the task's cost reads (states, or states followed by sensor readings)."""
+
+    def close(self) -> None:
+        """Release threads or other resources."""
 
 
 class Env(ABC):
-    """The plant: B episodes stepped together, one per seed."""
+    """The plant: B episodes stepped together, one per seed.
+
+    ``scene`` is the current command and geometry; a task may change it during an episode
+    (a target switch), and the runner reads it afresh every control period.
+    """
 
     scene: Scene
 
     @property
     @abstractmethod
     def batch_size(self) -> int: ...
+
+    @property
+    @abstractmethod
+    def action_dim(self) -> int: ...
 
     @abstractmethod
     def reset(self) -> Tensor:
@@ -69,48 +142,81 @@ class Env(ABC):
 
     @abstractmethod
     def state(self) -> Tensor:
-        """Current state [B, nx] in the layout the planning model and cost use."""
+        """Current state [B, nx] in the layout the planning model, the cost and the prior use."""
 
     @abstractmethod
     def collided(self) -> Tensor:
-        """[B] bool: has episode b touched an obstacle (from MuJoCo contacts) so far."""
+        """[B] bool: has episode b touched an obstacle so far."""
 
     @abstractmethod
-    def position_error(self) -> Tensor:
-        """[B] task-space distance to the goal now (e_p of eq. 24)."""
+    def trace(self) -> EpisodeTrace:
+        """Everything recorded since reset."""
+
+    def close(self) -> None:
+        """Release the plant (threads, a robot connection)."""
 
 
 class Task(ABC):
-    """A platform: how to build its plant, its planning model and its cost."""
+    """A platform: how to build its plant, its planning model, its cost and its metric."""
 
-    name: str
+    name: ClassVar[str]
     action_dim: int
     control_dt: float
     episode_steps: int
+    #: Table I values: K, T, sigma (float or one per action dim), lam (float, or {default: x, <scheme>: y}),
+    #: alpha and optionally noise
+    controller_defaults: dict[str, Any]
+    #: planning backends this task offers, the first being its default
+    backends: ClassVar[tuple[str, ...]] = ("mujoco",)
+    #: every model file the task loaded (their sha256 goes into results.json)
+    source_files: tuple = ()
+    #: Only the requirement the prior never saw (the obstacle term), for Residual-MPPI; None when the task has none.
+    residual_cost: Optional[CostFn] = None
 
     @abstractmethod
     def action_bounds(self) -> tuple[Tensor, Tensor]:
         """(low [nu], high [nu]) of the admissible actions."""
 
     @abstractmethod
-    def make_env(self, seeds: Sequence[int], ood: bool) -> Env: ...
+    def make_env(self, seeds: Sequence[int], ood: bool | None = None) -> Env:
+        """One episode per seed; ``ood`` None means the task config's own setting."""
 
     @abstractmethod
-    def dynamics(self) -> Dynamics:
-        """The torch-native twin of the plant (differentiable, any device)."""
+    def make_planning_model(self, env: Env, backend: str, threads: int = 1) -> PlanningModel:
+        """A model of ``env``'s plants (obstacles included) on one of :attr:`backends`, using ``threads`` CPU threads."""
 
     @abstractmethod
-    def make_planning_model(self, env: Env, backend: str) -> PlanningModel:
-        """backend: "torch" (the twin) or "mujoco" (``mujoco.rollout`` on the plant's model)."""
+    def cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: Scene) -> Tensor:
+        """Task cost S [B, K] of predictions [B, K, T, n] under actions [B, K, T, nu]."""
 
     @abstractmethod
-    def cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: Scene) -> Tensor:
-        """Task cost S [B, K] of predicted states [B, K, T, nx] under actions [B, K, T, nu]."""
+    def progress(self, trace: EpisodeTrace, scene: Scene) -> Tensor:
+        """[B] task progress in [0, 1] (eqs. 24-27): components averaged over the final 25% of the
+        episode, then clipped; 0 on a collision."""
 
-    @abstractmethod
-    def residual_cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: Scene) -> Tensor:
-        """Only the requirement the prior never saw (the obstacle term), for Residual-MPPI."""
+    def dynamics(self) -> Optional[Dynamics]:
+        """The torch-native twin of the plant (differentiable, any device), or None."""
+        return None
 
-    @abstractmethod
-    def observation(self, state: Tensor, goal: Tensor) -> Tensor:
-        """Policy input of the learned prior: state [..., nx], goal [..., 2] -> obs [..., n_obs]."""
+    def observation(self, state: Tensor, scene: Scene) -> Tensor:
+        """Policy input of the task's learned prior: state [B, nx] -> obs [B, n_obs]."""
+        raise NotImplementedError(f"task {self.name!r} defines no policy observation")
+
+    def outline(self, state: Tensor) -> Optional[Tensor]:
+        """The robot's silhouette in the plot plane, [B, P, 2] with NaN rows between pieces, or None."""
+        return None
+
+    def lam_for(self, scheme: str) -> float:
+        """The task's temperature for ``scheme`` (Table I gives the Go2's ProxPI its own)."""
+        return temperature_for(self.controller_defaults["lam"], scheme)
+
+
+def temperature_for(lam: float | Mapping[str, float], scheme: str) -> float:
+    """lam is one value, or a mapping {default: x, <scheme>: y}."""
+    if not isinstance(lam, Mapping):
+        return float(lam)
+    if scheme in lam:
+        return float(lam[scheme])
+    if "default" not in lam:
+        raise ValueError(f"lam: expected a number or a mapping with a 'default' entry, got {dict(lam)}")
+    return float(lam["default"])

@@ -1,18 +1,20 @@
-"""The MuJoCo plant shared by the low-DoF tasks: B seeds, one MjModel/MjData pair each."""
+"""The MuJoCo plant of the simulated tasks: B seeds, one MjModel/MjData pair each."""
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import mujoco
 import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Env, Scene
+from torch_proxpi.tasks.base import EpisodeTrace, Env, Scene
+from torch_proxpi.tasks.mujoco_state import StateLayout
 from torch_proxpi.tasks.shapes import check_shape
 
-TRACKED_SITE = "tracked"  # the point whose planar position is compared with the goal
 OBSTACLE_PREFIX = "obstacle"  # geoms named so are obstacles; geoms on non-world bodies are the robot
+
+Measure = Callable[[mujoco.MjModel, mujoco.MjData], dict[str, np.ndarray]]  # the task's signals of one plant now
 
 
 def substeps_per_control(model: mujoco.MjModel, control_dt: float) -> int:
@@ -27,31 +29,39 @@ def substeps_per_control(model: mujoco.MjModel, control_dt: float) -> int:
 class MujocoBatchEnv(Env):
     """Holds each control for the physics sub-steps and checks contacts after every one of them.
 
-    The models differ only in where the OOD obstacle sits, so they share one size signature and
-    ``mujoco.rollout`` can take them as a batch. States are (qpos, qvel).
+    The models of a batch differ only in where the seed's obstacle sits (compiled in place: MuJoCo
+    precomputes bounding volumes of static geoms, so a geom moved after compiling detects nothing),
+    so they share one size signature and ``mujoco.rollout`` takes them as a batch.
+
+    layout: which state vector the task reads (full physics, or (qpos, qvel) for a torch twin).
+    measure: the task's signals of one plant (the tracked point, an end-effector pose, a base height),
+        recorded at reset and after every step into the trace.
+    initial_ctrl: [B, nu] controls at reset (position servos hold the start pose), zeros when None.
     """
 
     def __init__(self, models: Sequence[mujoco.MjModel], initial_qpos: np.ndarray, scene: Scene,
-                 control_dt: float):
-        if len(models) != initial_qpos.shape[0] or len(models) != scene.goal.shape[0]:
-            raise ValueError(f"models, initial_qpos and scene.goal: expected one per seed, got "
-                             f"{len(models)}, {initial_qpos.shape[0]} and {scene.goal.shape[0]}")
+                 control_dt: float, layout: StateLayout, measure: Measure,
+                 initial_qvel: np.ndarray | None = None, initial_ctrl: np.ndarray | None = None):
+        count = len(models)
+        sizes = {"initial_qpos": len(initial_qpos), **{k: len(v) for k, v in scene.tensors().items()}}
+        if any(n != count for n in sizes.values()):
+            raise ValueError(f"models, {', '.join(sizes)}: expected one per seed ({count}), got {sizes}")
         self.models = list(models)
         self.datas = [mujoco.MjData(m) for m in self.models]
         self.scene = scene
+        self.layout = layout
         self.substeps = substeps_per_control(self.models[0], control_dt)
-        self._initial_qpos = np.asarray(initial_qpos, dtype=np.float64)
-        self._goal = scene.goal.detach().cpu().double().numpy()
         m0 = self.models[0]
-        self._site = mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_SITE, TRACKED_SITE)
-        if self._site < 0:
-            raise ValueError(f"model: expected a site named {TRACKED_SITE!r}, found none")
+        self._initial_qpos = np.asarray(initial_qpos, dtype=np.float64)
+        self._initial_qvel = np.zeros((count, m0.nv)) if initial_qvel is None else np.asarray(initial_qvel, float)
+        self._initial_ctrl = np.zeros((count, m0.nu)) if initial_ctrl is None else np.asarray(initial_ctrl, float)
+        self._measure = measure
         names = [mujoco.mj_id2name(m0, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(m0.ngeom)]
         self._is_obstacle = np.array([n.startswith(OBSTACLE_PREFIX) for n in names])
         self._is_robot = m0.geom_bodyid != 0
-        self._collided = np.zeros(len(self.models), dtype=bool)
+        self._collision_step = np.full(count, -1)
         self._states: list[np.ndarray] = []
-        self._positions: list[np.ndarray] = []
+        self._signals: list[dict[str, np.ndarray]] = []
 
     @property
     def batch_size(self) -> int:
@@ -62,14 +72,15 @@ class MujocoBatchEnv(Env):
         return self.models[0].nu
 
     def reset(self) -> Tensor:
-        for m, d, q in zip(self.models, self.datas, self._initial_qpos):
+        for b, (m, d) in enumerate(zip(self.models, self.datas)):
             mujoco.mj_resetData(m, d)
-            d.qpos[:] = q
+            d.qpos[:] = self._initial_qpos[b]
+            d.qvel[:] = self._initial_qvel[b]
+            d.ctrl[:] = self._initial_ctrl[b]
             mujoco.mj_forward(m, d)
-        self._collided[:] = False
-        self._check_contacts()
-        self._states = [self._read_states()]
-        self._positions = [self._read_positions()]
+        self._collision_step[:] = -1
+        self._states, self._signals = [], []
+        self._record()
         return self.state()
 
     def step(self, action: Tensor) -> Tensor:
@@ -77,45 +88,51 @@ class MujocoBatchEnv(Env):
             raise ValueError("step: expected reset() before the first step, got none")
         check_shape("action", action, B=self.batch_size, nu=self.action_dim)
         controls = action.detach().cpu().double().numpy()
+        if not np.isfinite(controls).all():
+            raise ValueError(f"action: expected finite controls, got NaN or inf in rows "
+                             f"{np.flatnonzero(~np.isfinite(controls).all(axis=1)).tolist()}")
+        step = len(self._states)
         for b, (m, d) in enumerate(zip(self.models, self.datas)):
             d.ctrl[:] = controls[b]
             for _ in range(self.substeps):
                 mujoco.mj_step(m, d)  # its contacts are those of the configuration it started from
-                self._collided[b] |= self._touches_obstacle(d)
+                self._mark_collision(b, d, step)
             mujoco.mj_forward(m, d)  # positions and contacts of the configuration reached
-            self._collided[b] |= self._touches_obstacle(d)
-        self._states.append(self._read_states())
-        self._positions.append(self._read_positions())
+        self._record()
         return self.state()
 
     def state(self) -> Tensor:
         return self._to_torch(self._states[-1])
 
     def collided(self) -> Tensor:
-        return torch.from_numpy(self._collided.copy())
+        return torch.from_numpy(self._collision_step >= 0)
 
-    def position_error(self) -> Tensor:
-        return self._to_torch(np.linalg.norm(self._positions[-1] - self._goal, axis=-1))
+    def trace(self) -> EpisodeTrace:
+        if not self._states:
+            raise ValueError("trace: expected reset() first")
+        signals = {k: self._to_torch(np.stack([s[k] for s in self._signals], axis=1)) for k in self._signals[0]}
+        return EpisodeTrace(states=self._to_torch(np.stack(self._states, axis=1)), signals=signals,
+                            collided=self.collided(), collision_step=torch.from_numpy(self._collision_step.copy()))
 
-    def initial_error(self) -> Tensor:
-        """[B] e_p^0, the distance to the goal at reset."""
-        return self._to_torch(np.linalg.norm(self._positions[0] - self._goal, axis=-1))
+    def signals(self) -> dict[str, Tensor]:
+        """The task's signals now (the last entry of the trace), each [B, ...]."""
+        return {k: self._to_torch(v) for k, v in self._signals[-1].items()}
 
-    def error_history(self) -> Tensor:
-        """[B, N] e_p after each of the N steps taken since reset (the input of ``progress``)."""
-        return self._to_torch(np.linalg.norm(np.stack(self._positions[1:], 1) - self._goal[:, None], axis=-1))
+    def physics_states(self) -> np.ndarray:
+        """[B, nx] the plants' exact float64 task states (``state()`` is rounded to the default dtype)."""
+        return self._states[-1].copy()
 
-    def position_history(self) -> Tensor:
-        """[B, N + 1, 2] executed planar path of the tracked point (base centre or end effector)."""
-        return self._to_torch(np.stack(self._positions, axis=1))
-
-    def state_history(self) -> Tensor:
-        """[B, N + 1, nx] executed states, from reset on."""
-        return self._to_torch(np.stack(self._states, axis=1))
-
-    def _check_contacts(self) -> None:
+    def _record(self) -> None:
+        step = len(self._states)
         for b, d in enumerate(self.datas):
-            self._collided[b] |= self._touches_obstacle(d)
+            self._mark_collision(b, d, step)
+        self._states.append(np.stack([self.layout.read(m, d) for m, d in zip(self.models, self.datas)]))
+        measured = [self._measure(m, d) for m, d in zip(self.models, self.datas)]
+        self._signals.append({k: np.stack([s[k] for s in measured]) for k in measured[0]})
+
+    def _mark_collision(self, b: int, d: mujoco.MjData, step: int) -> None:
+        if self._collision_step[b] < 0 and self._touches_obstacle(d):
+            self._collision_step[b] = step
 
     def _touches_obstacle(self, d: mujoco.MjData) -> bool:
         if d.ncon == 0:
@@ -124,12 +141,6 @@ class MujocoBatchEnv(Env):
         hit = (self._is_obstacle[g[:, 0]] & self._is_robot[g[:, 1]]) | (self._is_obstacle[g[:, 1]] & self._is_robot[g[:, 0]])
         return bool(hit.any())
 
-    def _read_states(self) -> np.ndarray:
-        return np.stack([np.concatenate((d.qpos, d.qvel)) for d in self.datas])
-
-    def _read_positions(self) -> np.ndarray:
-        return np.stack([d.site_xpos[self._site, :2].copy() for d in self.datas])
-
     @staticmethod
     def _to_torch(a: np.ndarray) -> Tensor:
-        return torch.from_numpy(a).to(torch.get_default_dtype())
+        return torch.from_numpy(np.ascontiguousarray(a)).to(torch.get_default_dtype())

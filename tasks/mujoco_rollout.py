@@ -1,7 +1,6 @@
-"""The "mujoco" planning backend: ``mujoco.rollout`` over the plant's own models, in C threads."""
+"""The "mujoco" planning backend: ``mujoco.rollout`` over copies of the plant's models, in C threads."""
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 
 import mujoco
@@ -10,44 +9,58 @@ import numpy as np
 import torch
 from torch import Tensor
 
+from torch_proxpi.tasks.mujoco_state import StateLayout, full_physics_size
 from torch_proxpi.tasks.planning import check_rollout_inputs
-
-_STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
 class MujocoPlanningModel:
-    """Predicts states by stepping copies of the plant, holding each control for the sub-steps.
+    """Predicts by stepping copies of the plant, holding each control for the physics sub-steps.
 
     ``mujoco.rollout`` applies one control per physics step and records every step, so controls are
-    repeated ``substeps`` times and the state is read at each control-step boundary. The thread pool
-    is persistent; call :meth:`close` (or use ``with``) to stop it.
+    repeated ``substeps`` times and the prediction is read at each control-step boundary: the task
+    state (``layout``), followed by the sensor readings when ``sensors`` is true. Rollouts start from
+    the full physics state (time, qpos, qvel, activations, ...), so nothing of the plant is dropped.
+
+    The planning models may be coarser than the plant (a longer timestep, fewer sub-steps) but must
+    share its size signature. ``threads``: CPU threads of the persistent pool; 1 runs in the calling
+    thread (a one-thread pool is slower than none). Call :meth:`close` (or use ``with``) to stop it.
     """
 
-    def __init__(self, models: Sequence[mujoco.MjModel], substeps: int, nthread: int | None = None):
+    def __init__(self, models: Sequence[mujoco.MjModel], substeps: int, layout: StateLayout,
+                 threads: int = 1, sensors: bool = False):
+        if threads < 1:
+            raise ValueError(f"threads: expected >= 1, got {threads}")
         self.models = list(models)
         self.substeps = substeps
+        self.layout = layout
+        self.sensors = sensors
         m = self.models[0]
-        self.nq, self.nv, self.nu = m.nq, m.nv, m.nu
-        self._nstate = mujoco.mj_stateSize(m, _STATE_SPEC)
-        # FULLPHYSICS lays out (time, qpos, qvel, ...): qpos starts after the time entry.
-        self._qpos_at = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME)
-        nthread = (os.cpu_count() or 1) if nthread is None else nthread
+        self.nu = m.nu
+        self._nphysics = full_physics_size(m)
+        self._nsensor = m.nsensordata if sensors else 0
+        nthread = threads if threads > 1 else 0
         self._pool = mujoco.rollout.Rollout(nthread=nthread)
         self._datas = [mujoco.MjData(m) for _ in range(max(nthread, 1))]
         self._batch_models: dict[int, list[mujoco.MjModel]] = {}
 
+    @property
+    def prediction_size(self) -> int:
+        return self.layout.size + self._nsensor
+
     def rollout(self, state: Tensor, actions: Tensor) -> Tensor:
-        check_rollout_inputs(state, actions, self.nq + self.nv, self.nu)
+        check_rollout_inputs(state, actions, self.layout.size, self.nu)
         B, K, T, nu = actions.shape
         if B != len(self.models):
             raise ValueError(f"state: expected B={len(self.models)} (one per plant model), got {B}")
-        x0 = np.zeros((B * K, self._nstate))
-        x0[:, self._qpos_at:self._qpos_at + self.nq + self.nv] = (
-            state.detach().cpu().double().numpy().repeat(K, axis=0))
-        controls = np.repeat(actions.detach().cpu().double().numpy(), self.substeps, axis=2).reshape(B * K, T * self.substeps, nu)
-        out, _ = self._pool.rollout(self._models_for(K), self._datas, x0, controls)
-        boundary = out[:, self.substeps - 1::self.substeps, self._qpos_at:self._qpos_at + self.nq + self.nv]
-        return torch.from_numpy(boundary.reshape(B, K, T, -1)).to(device=actions.device, dtype=actions.dtype)
+        x0 = self.layout.to_physics(state.detach().cpu().double().numpy()).repeat(K, axis=0)
+        controls = np.repeat(actions.detach().cpu().double().numpy(), self.substeps, axis=2)
+        physics, sensordata = self._pool.rollout(self._models_for(K), self._datas, x0,
+                                                 controls.reshape(B * K, T * self.substeps, nu))
+        at_boundary = slice(self.substeps - 1, None, self.substeps)
+        predicted = self.layout.from_physics(physics[:, at_boundary])
+        if self.sensors:
+            predicted = np.concatenate((predicted, sensordata[:, at_boundary]), axis=-1)
+        return torch.from_numpy(predicted.reshape(B, K, T, -1)).to(device=actions.device, dtype=actions.dtype)
 
     def close(self) -> None:
         self._pool.close()

@@ -1,4 +1,4 @@
-"""What the two low-DoF MuJoCo tasks share: config handling, the batched plant and input checks."""
+"""What the two low-DoF MuJoCo tasks share: the batched plant, the eq. 24 metric and input checks."""
 from __future__ import annotations
 
 from abc import abstractmethod
@@ -10,10 +10,14 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Env, PlanningModel, Scene, Task
+from torch_proxpi.tasks.base import EpisodeTrace, Env, PlanarScene, PlanningModel, Task
+from torch_proxpi.tasks.metrics import progress
 from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, substeps_per_control
-from torch_proxpi.tasks.planning import check_rollout_inputs, make_planning_model
+from torch_proxpi.tasks.mujoco_state import PositionVelocityState
+from torch_proxpi.tasks.planning import TwinPlanningModel, check_backend, check_rollout_inputs
 from torch_proxpi.tasks.shapes import check_shape
+
+TRACKED_SITE = "tracked"  # the point whose planar position is compared with the goal
 
 
 class Problem(Protocol):
@@ -23,9 +27,14 @@ class Problem(Protocol):
 
 
 class PlanarMujocoTask(Task):
-    """A planar task whose plant is one MJCF per seed (the seed decides where the OOD obstacle is)."""
+    """A planar task whose plant is one MJCF per seed (the seed decides where the OOD obstacle is).
+
+    State: (qpos, qvel), the layout of its exact torch twin. Signal: "positions", the tracked point
+    in the plane (base centre or end effector), from which eq. 24 scores the episode.
+    """
 
     state_dim: int
+    backends = ("torch", "mujoco")
 
     def __init__(self, control_dt: float, physics_dt: float, episode_steps: int, ood: bool,
                  controller_defaults: Mapping[str, Any] | None):
@@ -47,22 +56,58 @@ class PlanarMujocoTask(Task):
     def problems(self, seeds: Sequence[int], ood: bool) -> list[Problem]:
         """One start, goal and obstacle set per seed (the same start and goal in ID and OOD)."""
 
+    @abstractmethod
+    def goal_observation(self, state: Tensor, goal: Tensor) -> Tensor:
+        """Policy input from the state [..., nx] and the goal [..., 2]."""
+
     def make_env(self, seeds: Sequence[int], ood: bool | None = None) -> MujocoBatchEnv:
-        """One plant per seed; ``ood`` defaults to the config's ``ood``."""
         ood = self.ood if ood is None else bool(ood)
         problems = self.problems(seeds, ood)
         if not problems:
             raise ValueError("seeds: expected at least one seed, got none")
         models = [mujoco.MjModel.from_xml_string(self.mjcf(p.obstacles)) for p in problems]
         dtype = torch.get_default_dtype()
-        scene = Scene(goal=torch.tensor(np.stack([p.goal for p in problems]), dtype=dtype),
-                      obstacles=torch.tensor(np.stack([p.obstacles for p in problems]), dtype=dtype))
-        return MujocoBatchEnv(models, np.stack([p.start for p in problems]), scene, self.control_dt)
+        scene = PlanarScene(goal=torch.tensor(np.stack([p.goal for p in problems]), dtype=dtype),
+                            obstacles=torch.tensor(np.stack([p.obstacles for p in problems]), dtype=dtype))
+        site = mujoco.mj_name2id(models[0], mujoco.mjtObj.mjOBJ_SITE, TRACKED_SITE)
+        if site < 0:
+            raise ValueError(f"model: expected a site named {TRACKED_SITE!r}, found none")
 
-    def make_planning_model(self, env: Env, backend: str) -> PlanningModel:
-        return make_planning_model(self.dynamics(), env, backend, self.state_dim, self.action_dim)
+        def measure(model: mujoco.MjModel, data: mujoco.MjData) -> dict[str, np.ndarray]:
+            return {"positions": data.site_xpos[site, :2].copy()}
 
-    def check_cost_inputs(self, state: Tensor, states: Tensor, actions: Tensor, scene: Scene) -> None:
+        return MujocoBatchEnv(models, np.stack([p.start for p in problems]), scene, self.control_dt,
+                              PositionVelocityState(models[0]), measure)
+
+    def make_planning_model(self, env: Env, backend: str, threads: int = 1) -> PlanningModel:
+        check_backend(self.name, backend, self.backends)
+        if backend == "torch":
+            return TwinPlanningModel(self.dynamics(), self.state_dim, self.action_dim)
+        from torch_proxpi.tasks.mujoco_rollout import MujocoPlanningModel
+
+        return MujocoPlanningModel(env.models, env.substeps, env.layout, threads)
+
+    def progress(self, trace: EpisodeTrace, scene: PlanarScene) -> Tensor:
+        errors = self.position_errors(trace, scene)
+        return progress(errors[:, 1:], errors[:, 0], trace.collided)
+
+    @staticmethod
+    def position_error(env: MujocoBatchEnv) -> Tensor:
+        """[B] e_p now."""
+        return (env.signals()["positions"] - env.scene.goal).norm(dim=-1)
+
+    @staticmethod
+    def position_errors(trace: EpisodeTrace, scene: PlanarScene) -> Tensor:
+        """[B, N + 1] e_p, the tracked point's distance to the goal, from reset on."""
+        return (trace.signals["positions"] - scene.goal.to(trace.signals["positions"])[:, None]).norm(dim=-1)
+
+    def observation(self, state: Tensor, scene: PlanarScene) -> Tensor:
+        """state [B, ..., nx] (extra axes: samples, say) and the scene of B problems -> obs [B, ..., n_obs]."""
+        goal = scene.goal.to(state)
+        goal = goal.reshape(goal.shape[0], *[1] * (state.dim() - 2), 2).expand(*state.shape[:-1], 2)
+        return self.goal_observation(state, goal)
+
+    def check_cost_inputs(self, state: Tensor, states: Tensor, actions: Tensor, scene: PlanarScene) -> None:
         check_rollout_inputs(state, actions, self.state_dim, self.action_dim)
         B, K, T, _ = actions.shape
         check_shape("states", states, B=B, K=K, T=T, nx=self.state_dim)

@@ -1,18 +1,21 @@
-"""Planning models: the torch twin looped over the horizon, and the factory the tasks share."""
+"""Planning models: the torch twin looped over the horizon, and the input checks they share."""
 from __future__ import annotations
 
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Dynamics, Env, PlanningModel
+from torch_proxpi.tasks.base import Dynamics
 from torch_proxpi.tasks.shapes import check_shape
-
-BACKENDS = ("torch", "mujoco")
 
 
 def check_rollout_inputs(state: Tensor, actions: Tensor, state_dim: int, action_dim: int) -> None:
     check_shape("state", state, B=None, nx=state_dim)
     check_shape("actions", actions, B=state.shape[0], K=None, T=None, nu=action_dim)
+
+
+def check_backend(task_name: str, backend: str, backends: tuple[str, ...]) -> None:
+    if backend not in backends:
+        raise ValueError(f"controller.backend: task {task_name!r} offers {list(backends)}, got {backend!r}")
 
 
 class TwinPlanningModel:
@@ -33,14 +36,5 @@ class TwinPlanningModel:
             states.append(x)
         return torch.stack(states, dim=2)
 
-
-def make_planning_model(dynamics: Dynamics, env: Env, backend: str, state_dim: int,
-                        action_dim: int) -> PlanningModel:
-    """backend "torch": the twin; "mujoco": ``mujoco.rollout`` on the env's own models (obstacle included)."""
-    if backend == "torch":
-        return TwinPlanningModel(dynamics, state_dim, action_dim)
-    if backend == "mujoco":
-        from torch_proxpi.tasks.mujoco_rollout import MujocoPlanningModel
-
-        return MujocoPlanningModel(env.models, env.substeps)
-    raise ValueError(f"backend: expected one of {BACKENDS}, got {backend!r}")
+    def close(self) -> None:
+        """Nothing to release."""

@@ -11,16 +11,20 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.errors import InstantiationException
 from hydra.utils import instantiate
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from torch_proxpi import __version__
 from torch_proxpi.mppi import MPPI
-from torch_proxpi.prior_plan import PriorPlan
+from torch_proxpi.priors.base import Prior, has_log_prob
 from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
+from torch_proxpi.provenance import config_hash, file_hashes, files_unchanged, git_commit, result_config
 from torch_proxpi.results import RESULTS_NAME, read_results, write_diagnostics, write_results
-from torch_proxpi.runner import EpisodeLog, run_episodes, trajectory_cost
+from torch_proxpi.runner import Diagnostics, EpisodeLog, TaskCost, run_episodes
 from torch_proxpi.schemes import Scheme
-from torch_proxpi.tasks.base import Task
+from torch_proxpi.tasks.base import Task, temperature_for
+
+INTERPOLATION_KEYS = ("rho", "reference_samples")
+PACKAGE_DIR = Path(__file__).resolve().parent
 
 
 def resolve_device(name: str) -> torch.device:
@@ -28,9 +32,6 @@ def resolve_device(name: str) -> torch.device:
     if device.type == "cuda" and not torch.cuda.is_available():
         raise ValueError(f"device={name!r} but this machine has no CUDA device; use device=cpu")
     return device
-
-
-INTERPOLATION_KEYS = ("rho", "reference_samples")
 
 
 def learned_prior_config(prior_cfg: DictConfig) -> dict:
@@ -46,43 +47,34 @@ def make_mppi(cfg: DictConfig, task: Task, num_samples: int, sigma: torch.Tensor
                 action_high=high, rollout_cost=rollout_cost)
 
 
-def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, task_cost):
+def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, task_cost: TaskCost) -> Prior:
     """The configured learned prior, wrapped in the interpolation of eq. 28 when prior.rho is set.
 
-    The reference of eq. 28 is a vanilla MPPI at the task's own sigma and lambda, reference_samples rollouts.
+    The reference of eq. 28 is a vanilla MPPI at the task's own sigma and (vanilla) lambda, with
+    reference_samples rollouts.
     """
     learned = instantiate(learned_prior_config(cfg.prior), task=task, horizon=cfg.controller.T)
     rho = cfg.prior.get("rho")
     if rho is None:
         return learned
-    reference = make_mppi(cfg, task, cfg.prior.reference_samples, sigma, cfg.task.controller_defaults.lam, task_cost)
+    reference = make_mppi(cfg, task, cfg.prior.reference_samples, sigma, task.lam_for("vanilla"), task_cost)
     return InterpolatedPrior(ReferencePlanner(reference), learned, rho)
 
 
-def prior_planner(prior, with_log_prob: bool):
-    """(state, scene) -> PriorPlan: the prior recomputed from the current state at every replan."""
-
-    def plan(state, scene) -> PriorPlan:
-        actions = prior(state, scene.goal)
-        if not with_log_prob:
-            return PriorPlan(actions)
-        return PriorPlan(actions, lambda samples: prior.log_prob(state, scene.goal, samples))
-
-    return plan
+def run_identity(cfg: DictConfig) -> dict:
+    """What identifies this run's result: its resolved config (less what cannot change it) and that config's hash."""
+    config = result_config(OmegaConf.to_container(cfg, resolve=True))
+    config["choices"] = {k: HydraConfig.get().runtime.choices.get(k) for k in ("task", "scheme", "prior")}
+    return {"config": config, "config_sha256": config_hash(config)}
 
 
-def finished_run(output_dir: Path, cfg: DictConfig) -> dict | None:
-    """The valid results of this very configuration already in ``output_dir`` (a resumed sweep), if any."""
+def finished_run(output_dir: Path, identity: dict) -> dict | None:
+    """The valid results of this very configuration already in ``output_dir`` (a resumed sweep), if any:
+    the same config hash, and every file that run loaded still the same."""
     record = read_results(output_dir / RESULTS_NAME)
-    if record is None:
+    if record is None or record.get("config_sha256") != identity["config_sha256"]:
         return None
-    choices = HydraConfig.get().runtime.choices
-    same = (record["task"] == choices.task and record["scheme"] == choices.scheme
-            and record["seeds"] == cfg.seeds and record.get("seed") == cfg.seed and record["K"] == cfg.controller.K
-            and record["T"] == cfg.controller.T and record["ood"] == bool(cfg.task.ood)
-            and record["sigma_scale"] == cfg.controller.sigma_scale and record["lam"] == cfg.controller.lam
-            and record["alpha"] == cfg.scheme.get("alpha") and record["rho"] == cfg.prior.get("rho"))
-    return record if same else None
+    return record if files_unchanged(record.get("files_sha256", {})) else None
 
 
 def run(cfg: DictConfig, output_dir: Path) -> dict:
@@ -91,59 +83,68 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     if cfg.threads < 1:
         raise ValueError(f"threads must be >= 1, got {cfg.threads}")
     torch.set_num_threads(cfg.threads)
-    if cfg.resume and (record := finished_run(output_dir, cfg)) is not None:
-        print(f"{output_dir}: valid results already there, skipped (resume=false reruns)")
+    identity = run_identity(cfg)
+    if cfg.resume and (record := finished_run(output_dir, identity)) is not None:
+        print(f"{output_dir}: valid results of this configuration already there, skipped (resume=false reruns)")
         return record
     device = resolve_device(cfg.device)
     dtype = torch.get_default_dtype()
+    scheme_name = HydraConfig.get().runtime.choices.scheme
 
     task: Task = instantiate(cfg.task, _convert_="all")
+    scheme: Scheme = instantiate(cfg.scheme)
     seeds = list(range(cfg.seed, cfg.seed + cfg.seeds))
     env = task.make_env(seeds, ood=cfg.task.ood)
-    model = task.make_planning_model(env, cfg.controller.backend)
-    scene = env.scene.to(device, dtype)
-    scheme = instantiate(cfg.scheme)
-    if scheme.needs_log_prob and cfg.prior.get("rho") is not None:
-        raise ValueError(f"{type(scheme).__name__} needs the prior's likelihood, which the interpolated prior "
-                         f"(prior.rho={cfg.prior.rho}) does not have")
-    task_sigma = torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=dtype)
-    task_cost = trajectory_cost(task, model, scene)
-    prior = build_prior(cfg, task, task_sigma, task_cost).to(device) if scheme.uses_prior else None
-    if isinstance(prior, InterpolatedPrior):
-        prior.reset(len(seeds), seeds)
+    model = task.make_planning_model(env, cfg.controller.backend, threads=cfg.threads)
+    try:
+        scene = env.scene.to(device, dtype)
+        task_cost = TaskCost(task, model, scene)
+        control_cost = TaskCost(task, model, scene, residual=True) if scheme.uses_residual_cost else task_cost
+        task_sigma = torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=dtype)
+        prior = build_prior(cfg, task, task_sigma, task_cost).to(device) if scheme.uses_prior else None
+        if scheme.needs_log_prob and not has_log_prob(prior):
+            raise ValueError(f"{type(scheme).__name__} needs the prior's likelihood, which prior="
+                             f"{HydraConfig.get().runtime.choices.prior}"
+                             f"{' interpolated (prior.rho)' if isinstance(prior, InterpolatedPrior) else ''} lacks")
+        lam = temperature_for(cfg.controller.lam, scheme_name)
+        controller = make_mppi(cfg, task, cfg.controller.K, task_sigma * cfg.controller.sigma_scale, lam,
+                               control_cost, scheme).to(device)
+        diagnostics = Diagnostics(task_cost, task.lam_for("vanilla")) if cfg.diagnostics else None
 
-    controller = make_mppi(cfg, task, cfg.controller.K, task_sigma * cfg.controller.sigma_scale, cfg.controller.lam,
-                           trajectory_cost(task, model, scene, residual=scheme.uses_residual_cost), scheme).to(device)
-    plan = prior_planner(prior, scheme.needs_log_prob) if prior is not None else None
+        start = time.perf_counter()
+        log = run_episodes(env, task, controller, prior, control_cost, seeds, task.episode_steps, diagnostics,
+                           name=task.name, show_progress=cfg.show_progress)
+        wall = time.perf_counter() - start
+    finally:
+        model.close()
+        env.close()
 
-    start = time.perf_counter()
-    log = run_episodes(env, controller, plan, task_cost, seeds, task.episode_steps,
-                       common_temperature=cfg.task.controller_defaults.lam,
-                       name=task.name, show_progress=cfg.show_progress)
-    wall = time.perf_counter() - start
-
-    record = results_record(cfg, scheme, uses_prior=prior is not None, log=log, wall=wall,
-                            steps=task.episode_steps, device=device)
+    files = [*task.source_files, *(prior.source_files if prior is not None else ())]
+    record = results_record(cfg, scheme, lam, prior is not None, log, wall, task.episode_steps, device)
+    record.update(identity, files_sha256=file_hashes(files), git=git_commit(PACKAGE_DIR))
     write_diagnostics(output_dir, log.arrays())
     write_results(output_dir, record)
     return record
 
 
-def results_record(cfg: DictConfig, scheme: Scheme, uses_prior: bool, log: EpisodeLog, wall: float, steps: int,
-                   device: torch.device) -> dict:
-    """The results.json record of DESIGN.md section 3, plus seed, backend and ESS quartiles."""
+def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool, log: EpisodeLog, wall: float,
+                   steps: int, device: torch.device) -> dict:
+    """The results.json record of DESIGN.md section 3, plus seed, backend, ESS quartiles and timing."""
     choices = HydraConfig.get().runtime.choices
     own_ess = log.ess_over_k_quartiles()
+    control_steps = cfg.seeds * steps
     return {
         "task": choices.task, "ood": bool(cfg.task.ood), "scheme": choices.scheme,
         "prior": choices.prior if uses_prior else None, "seeds": cfg.seeds, "seed": cfg.seed,
         "K": cfg.controller.K, "T": cfg.controller.T, "sigma_scale": cfg.controller.sigma_scale,
-        "lam": cfg.controller.lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
+        "lam": lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
         "progress": log.progress.tolist(), "progress_mean": float(np.mean(log.progress)),
         "progress_std": float(np.std(log.progress)), "collisions": int(log.collided.sum()),
-        "ess_over_k_median": own_ess[1], "ess_over_k_quartiles": own_ess,
+        "ess_over_k_median": own_ess[1] if own_ess else None, "ess_over_k_quartiles": own_ess,
         "task_ess_over_k_quartiles": log.ess_over_k_quartiles(common=True), "reset_fraction": log.reset_fraction(),
-        "wall_s": wall, "control_steps_per_s": cfg.seeds * steps / wall,
+        "wall_s": wall, "control_steps_per_s": control_steps / wall,
+        "controller_s": log.timing["controller"], "diagnostics_s": log.timing["diagnostics"],
+        "plant_s": log.timing["plant"], "controller_steps_per_s": control_steps / max(log.timing["controller"], 1e-12),
         "device": str(device), "backend": cfg.controller.backend, "version": __version__,
     }
 

@@ -1,8 +1,14 @@
-"""Closed-loop episodes: all seeds of a run stepped together as one batch."""
+"""Closed-loop episodes: all seeds of a run stepped together as one batch.
+
+The control path is prior -> controller -> plant. Diagnostics (the costs of the carried nominal and
+of the prior, the ESS under the task cost alone) are an optional observer beside it, timed apart,
+so that a hardware loop pays only for control and schemes compare on controller time.
+"""
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable, Optional
+import time
+from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 import torch
@@ -11,11 +17,55 @@ from tqdm import tqdm
 
 from torch_proxpi.mppi import MPPI
 from torch_proxpi.prior_plan import PriorPlan
+from torch_proxpi.priors.base import Prior
 from torch_proxpi.tasks.base import Env, PlanningModel, Scene, Task
-from torch_proxpi.tasks.metrics import progress
 from torch_proxpi.weights import effective_sample_size, softmax_weights
 
-PlanFn = Callable[[Tensor, Scene], PriorPlan]  # (state [B, nx], scene) -> the prior's plan at this replan
+
+class TaskCost:
+    """(state [B, nx], V [B, K, T, nu]) -> S [B, K] through the planning model, under ``scene``.
+
+    The runner sets ``scene`` to the plant's current scene every control period (it can change
+    mid-episode, as in the FR3 target switch). residual: the task's residual cost (Residual-MPPI).
+    """
+
+    def __init__(self, task: Task, model: PlanningModel, scene: Scene, residual: bool = False):
+        cost = task.residual_cost if residual else task.cost
+        if cost is None:
+            raise ValueError(f"task {task.name!r} has no residual cost (the requirement its prior never saw), "
+                             f"which Residual-MPPI scores with")
+        self.cost, self.model, self.scene = cost, model, scene
+
+    def __call__(self, state: Tensor, samples: Tensor) -> Tensor:
+        return self.cost(state, self.model.rollout(state, samples), samples, self.scene)
+
+
+class Diagnostics:
+    """Per-replan statistics off the control path: S(U^-), S(U_p) and the ESS/K of the task cost alone.
+
+    common_temperature: the lambda under which every scheme's samples are also weighted by the task
+    cost alone, so that their ESS compare (Sec. IV-H).
+    """
+
+    def __init__(self, task_cost: TaskCost, common_temperature: float):
+        self.task_cost = task_cost
+        self.common_temperature = common_temperature
+        self.nominal_cost: list[Tensor] = []
+        self.prior_cost: list[Tensor] = []
+        self.task_ess: list[Tensor] = []
+
+    def before_update(self, state: Tensor, nominal: Tensor, prior: Optional[Tensor]) -> None:
+        candidates = [nominal] + ([prior] if prior is not None else [])
+        costs = self.task_cost(state, torch.stack(candidates, dim=1))
+        self.nominal_cost.append(costs[:, 0])
+        if prior is not None:
+            self.prior_cost.append(costs[:, 1])
+
+    def after_update(self, state: Tensor, info: dict, scored_task_cost: bool) -> None:
+        # info["costs"] is the task cost, unless the scheme scored a residual cost.
+        costs = info["costs"] if scored_task_cost else self.task_cost(state, info["samples"])
+        weights, _ = softmax_weights(costs, self.common_temperature)
+        self.task_ess.append(effective_sample_size(weights) / costs.shape[1])
 
 
 @dataclass
@@ -24,87 +74,116 @@ class EpisodeLog:
 
     progress: np.ndarray  # [B]
     collided: np.ndarray  # [B] bool
-    ess_over_k: np.ndarray  # [N, B] under the scheme's own weights
-    task_ess_over_k: np.ndarray  # [N, B] of softmax(-S / common_temperature) over the same samples (Fig. 8)
-    nominal_cost: np.ndarray  # [N, B] task cost S(U^-) of the carried (shifted) nominal
-    prior_cost: Optional[np.ndarray]  # [N, B] task cost S(U_p), None without a prior
-    positions: np.ndarray  # [B, N + 1, 2] executed path of the tracked point
-    errors: np.ndarray  # [B, N] e_p after each step
-    goal: np.ndarray  # [B, 2]
-    obstacles: np.ndarray  # [B, M, 3] circles (x, y, r)
+    collision_step: np.ndarray  # [B] int, -1 when none
+    ess_over_k: np.ndarray  # [N, B] under the scheme's own weights (NaN where it forms none)
+    states: np.ndarray  # [B, N + 1, nx] executed states
+    signals: dict[str, np.ndarray]  # the task's measurements, each [B, N + 1, ...]
+    scene: dict[str, np.ndarray]  # the final scene's tensors, each [B, ...]
+    task_ess_over_k: Optional[np.ndarray] = None  # [N, B] of softmax(-S / common_temperature) (Fig. 8)
+    nominal_cost: Optional[np.ndarray] = None  # [N, B] task cost S(U^-) of the carried (shifted) nominal
+    prior_cost: Optional[np.ndarray] = None  # [N, B] task cost S(U_p), None without a prior
+    outline: Optional[np.ndarray] = None  # [B, P, 2] the robot at its collision (or final) step, for figures
+    timing: dict[str, float] = field(default_factory=dict)  # seconds: controller, diagnostics, plant
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """Everything, for the compressed diagnostics file (absent prior costs are left out)."""
-        return {k: v for k, v in vars(self).items() if v is not None}
+        """Everything, for the compressed diagnostics file (what is absent is left out)."""
+        fixed = {k: v for k, v in vars(self).items() if isinstance(v, np.ndarray)}
+        clash = (set(self.signals) | set(self.scene)) & set(fixed)
+        if clash:
+            raise ValueError(f"signal or scene names {sorted(clash)} clash with the log's own arrays")
+        return {**fixed, **self.signals, **self.scene}
 
     def reset_fraction(self) -> Optional[float]:
-        """Per-seed fraction of replans where re-centring on the prior costs more (Delta J_reset > 0), seed mean."""
-        if self.prior_cost is None:
-            return None
-        return float(np.mean(np.mean(self.prior_cost > self.nominal_cost, axis=0)))
+        """Per-seed fraction of replans where re-centring on the prior costs more (Delta J_reset > 0), seed mean.
 
-    def ess_over_k_quartiles(self, common: bool = False) -> list[float]:
+        The first replan is left out: its U^- is the initial zero nominal, not a carried one.
+        """
+        if self.prior_cost is None or len(self.prior_cost) < 2:
+            return None
+        return float(np.mean(np.mean(self.prior_cost[1:] > self.nominal_cost[1:], axis=0)))
+
+    def ess_over_k_quartiles(self, common: bool = False) -> Optional[list[float]]:
         """[q25, median, q75] over seeds of each seed's median ESS/K over its replans.
 
         common: weights from the task cost alone at the common temperature instead of the scheme's own.
+        None when it was not recorded, or the scheme forms no importance weights.
         """
         ess = self.task_ess_over_k if common else self.ess_over_k
+        if ess is None or not np.isfinite(ess).all():
+            return None
         return np.quantile(np.median(ess, axis=0), [0.25, 0.5, 0.75]).tolist()
 
 
-def trajectory_cost(task: Task, model: PlanningModel, scene: Scene, residual: bool = False):
-    """(state [B, nx], V [B, K, T, nu]) -> S [B, K] through the planning model."""
-    cost = task.residual_cost if residual else task.cost
-
-    def evaluate(state: Tensor, samples: Tensor) -> Tensor:
-        return cost(state, model.rollout(state, samples), samples, scene)
-
-    return evaluate
-
-
-def run_episodes(env: Env, controller: MPPI, plan: Optional[PlanFn], task_cost, seeds: list[int], steps: int,
-                 common_temperature: float, name: str = "episodes", show_progress: bool = True) -> EpisodeLog:
+def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior], control_cost: TaskCost,
+                 seeds: list[int], steps: int, diagnostics: Optional[Diagnostics] = None,
+                 name: str = "episodes", show_progress: bool = True) -> EpisodeLog:
     """Run ``steps`` control periods of every seed's episode.
 
-    task_cost: the full task cost (state, V) -> S, for the diagnostics S(U^-) and S(U_p); the
-    controller scores its samples with its own rollout_cost (the residual one for Residual-MPPI).
-    common_temperature: the lambda under which every scheme's samples are also weighted by the
-    task cost alone, so that their ESS compare (Sec. IV-H).
+    control_cost: what the controller scores its samples with (its ``rollout_cost``); the runner
+    keeps its scene, and the diagnostics', on the plant's current scene.
     """
     dtype, device = controller.sigma.dtype, controller.sigma.device
-    scene = env.scene.to(device, dtype)  # the prior runs beside the controller, on its device
     state = env.reset().to(device, dtype)
     controller.reset(env.batch_size, seeds=seeds)
-    ess, task_ess, nominal_cost, prior_cost = [], [], [], []
+    if prior is not None:
+        prior.reset(env.batch_size, seeds)
+    ess = []
+    clock = {"controller": 0.0, "diagnostics": 0.0, "plant": 0.0}
     with torch.no_grad():
         for _ in tqdm(range(steps), desc=name, disable=not show_progress, leave=False):
-            prior = plan(state, scene) if plan is not None else None
-            candidates = [controller.nominal] + ([prior.actions] if prior is not None else [])
-            costs = task_cost(state, torch.stack(candidates, dim=1))
-            nominal_cost.append(costs[:, 0])
-            if prior is not None:
-                prior_cost.append(costs[:, 1])
-            action, info = controller(state, prior=prior)
+            scene = env.scene.to(device, dtype)  # the prior and the cost run beside the controller, on its device
+            control_cost.scene = scene
+            start = time.perf_counter()
+            plan = plan_of(prior, state, scene, controller.scheme.needs_log_prob) if prior is not None else None
+            prior_time = time.perf_counter() - start
+            if diagnostics is not None:
+                start = time.perf_counter()
+                diagnostics.task_cost.scene = scene
+                diagnostics.before_update(state, controller.nominal, plan.actions if plan is not None else None)
+                clock["diagnostics"] += time.perf_counter() - start
+            start = time.perf_counter()
+            action, info = controller(state, prior=plan)
+            clock["controller"] += prior_time + time.perf_counter() - start
             ess.append(info["ess"] / controller.num_samples)
-            # info["costs"] is already the task cost, except where the scheme scored a residual cost.
-            costs = task_cost(state, info["samples"]) if controller.scheme.uses_residual_cost else info["costs"]
-            task_weights, _ = softmax_weights(costs, common_temperature)
-            task_ess.append(effective_sample_size(task_weights) / controller.num_samples)
+            if diagnostics is not None:
+                start = time.perf_counter()
+                diagnostics.after_update(state, info, scored_task_cost=not controller.scheme.uses_residual_cost)
+                clock["diagnostics"] += time.perf_counter() - start
+            start = time.perf_counter()
             state = env.step(action.to(torch.get_default_dtype()).cpu()).to(device, dtype)
+            clock["plant"] += time.perf_counter() - start
+    return episode_log(env, task, ess, diagnostics, clock)
 
-    def stacked(values):
-        return torch.stack(values).cpu().numpy()
 
-    errors = env.error_history()
+def plan_of(prior: Prior, state: Tensor, scene: Scene, with_log_prob: bool) -> PriorPlan:
+    """The prior's plan from the current state; with its likelihood when the scheme needs one."""
+    actions = prior(state, scene)
+    if not with_log_prob:
+        return PriorPlan(actions)
+    return PriorPlan(actions, lambda samples: prior.log_prob(state, scene, samples))
+
+
+def episode_log(env: Env, task: Task, ess: list[Tensor], diagnostics: Optional[Diagnostics],
+                clock: dict[str, float]) -> EpisodeLog:
+    def stacked(values: list[Tensor]) -> Optional[np.ndarray]:
+        return torch.stack(values).cpu().numpy() if values else None
+
+    trace = env.trace()
+    scene = env.scene
+    step = torch.where(trace.collision_step >= 0, trace.collision_step, torch.full_like(trace.collision_step, trace.steps))
+    at_step = trace.states[torch.arange(trace.states.shape[0]), step]
+    outline = task.outline(at_step)
     return EpisodeLog(
-        progress=progress(errors, env.initial_error(), env.collided()).numpy(),
-        collided=env.collided().numpy(),
+        progress=task.progress(trace, scene).cpu().numpy(),
+        collided=trace.collided.cpu().numpy(),
+        collision_step=trace.collision_step.cpu().numpy(),
         ess_over_k=stacked(ess),
-        task_ess_over_k=stacked(task_ess),
-        nominal_cost=stacked(nominal_cost),
-        prior_cost=stacked(prior_cost) if prior_cost else None,
-        positions=env.position_history().numpy(),
-        errors=errors.numpy(),
-        goal=env.scene.goal.cpu().numpy(),
-        obstacles=env.scene.obstacles.cpu().numpy(),
+        states=trace.states.cpu().numpy(),
+        signals={k: v.cpu().numpy() for k, v in trace.signals.items()},
+        scene=scene.arrays(),
+        task_ess_over_k=stacked(diagnostics.task_ess) if diagnostics else None,
+        nominal_cost=stacked(diagnostics.nominal_cost) if diagnostics else None,
+        prior_cost=stacked(diagnostics.prior_cost) if diagnostics else None,
+        outline=outline.cpu().numpy() if outline is not None else None,
+        timing=clock,
     )

@@ -2,6 +2,6 @@
 K: ${task.controller_defaults.K}
 T: ${task.controller_defaults.T}
 sigma_scale: 1.0          # multiplies the task's per-dimension sigma
-lam: ${task.controller_defaults.lam}
+lam: ${task.controller_defaults.lam}   # a number, or the task's {default: x, <scheme>: y}
 noise: ${oc.select:task.controller_defaults.noise,gaussian}   # gaussian | single_instance
-backend: torch            # planning model: torch (the twin) | mujoco (mujoco.rollout)
+backend: ${oc.select:task.controller_defaults.backend,mujoco}   # planning model: torch (a twin) | mujoco (mujoco.rollout)

@@ -26,6 +26,7 @@ cost:
   obstacle: 300.0   # per step, per metre the footprint reaches into an inflated obstacle
   margin: 0.10      # [m] safety margin on the obstacle radius
 controller_defaults:   # Table I
+  backend: torch   # the exact torch twin (mujoco: mujoco.rollout, the same physics, ~100x slower here)
   K: 64
   T: 20
   sigma: 0.15

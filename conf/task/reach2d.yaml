@@ -37,6 +37,7 @@ cost:
   obstacle: 600.0   # per step, per metre a link reaches into an inflated obstacle
   margin: 0.03      # [m] safety margin on the obstacle radius
 controller_defaults:   # Table I
+  backend: torch   # the exact torch twin (mujoco: mujoco.rollout, the same physics, ~100x slower here)
   K: 64
   T: 20
   sigma: 0.10

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.geometry import clearance_penalty, rectangle_point_signed_distance, smooth_norm
 
 
@@ -27,7 +27,7 @@ def footprint_clearance(states: Tensor, obstacles: Tensor, half_extents: tuple[f
     return d - radius
 
 
-def obstacle_cost(states: Tensor, scene: Scene, weights: Nav2DCostWeights,
+def obstacle_cost(states: Tensor, scene: PlanarScene, weights: Nav2DCostWeights,
                   half_extents: tuple[float, float]) -> Tensor:
     """[B, K]: the only term the obstacle-free prior never saw (Residual-MPPI's residual cost)."""
     if scene.obstacles.shape[1] == 0:
@@ -36,7 +36,7 @@ def obstacle_cost(states: Tensor, scene: Scene, weights: Nav2DCostWeights,
     return weights.obstacle * clearance_penalty(clearance, weights.margin).sum(dim=(-1, -2))
 
 
-def nav2d_cost(states: Tensor, actions: Tensor, scene: Scene, weights: Nav2DCostWeights,
+def nav2d_cost(states: Tensor, actions: Tensor, scene: PlanarScene, weights: Nav2DCostWeights,
                half_extents: tuple[float, float]) -> Tensor:
     """S [B, K] of predicted states [B, K, T, 6] under actions [B, K, T, 3]."""
     distance = smooth_norm(states[..., :2] - scene.goal.to(states)[:, None, None, :])  # [B, K, T]

@@ -9,7 +9,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.nav2d.cost import Nav2DCostWeights, nav2d_cost, obstacle_cost
 from torch_proxpi.tasks.nav2d.dynamics import ACTION_DIM, STATE_DIM, Nav2DDynamics
 from torch_proxpi.tasks.nav2d.robot import Nav2DRobot, nav2d_mjcf
@@ -53,15 +53,15 @@ class Nav2DTask(PlanarMujocoTask):
     def dynamics(self) -> Nav2DDynamics:
         return Nav2DDynamics(self.robot, self.physics_dt, self.substeps)
 
-    def cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: Scene) -> Tensor:
+    def cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: PlanarScene) -> Tensor:
         self.check_cost_inputs(state, states, actions, scene)
         return nav2d_cost(states, actions, scene, self.weights, self.robot.half_extents)
 
-    def residual_cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: Scene) -> Tensor:
+    def residual_cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: PlanarScene) -> Tensor:
         self.check_cost_inputs(state, states, actions, scene)
         return obstacle_cost(states, scene, self.weights, self.robot.half_extents)
 
-    def observation(self, state: Tensor, goal: Tensor) -> Tensor:
+    def goal_observation(self, state: Tensor, goal: Tensor) -> Tensor:
         """state [..., 6], goal [..., 2] -> [..., 5]: the goal offset and the velocity, in the body frame."""
         self.check_observation_inputs(state, goal)
         c, s = torch.cos(state[..., 2]), torch.sin(state[..., 2])

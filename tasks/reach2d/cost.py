@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.geometry import clearance_penalty, segment_point_distance
 from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_coordinates
 
@@ -31,7 +31,7 @@ def link_clearance(x: Tensor, y: Tensor, obstacles: Tensor, link_radius: float) 
     return d - link_radius - radius
 
 
-def obstacle_cost(x: Tensor, y: Tensor, scene: Scene, weights: Reach2DCostWeights, robot: Reach2DRobot) -> Tensor:
+def obstacle_cost(x: Tensor, y: Tensor, scene: PlanarScene, weights: Reach2DCostWeights, robot: Reach2DRobot) -> Tensor:
     """[B, K]: the only term the obstacle-free prior never saw (Residual-MPPI's residual cost)."""
     if scene.obstacles.shape[1] == 0:
         return x.new_zeros(x.shape[1:3])
@@ -39,7 +39,7 @@ def obstacle_cost(x: Tensor, y: Tensor, scene: Scene, weights: Reach2DCostWeight
     return weights.obstacle * clearance_penalty(clearance, weights.margin).sum(dim=(0, 1, -1))
 
 
-def reach2d_cost(states: Tensor, actions: Tensor, scene: Scene, weights: Reach2DCostWeights,
+def reach2d_cost(states: Tensor, actions: Tensor, scene: PlanarScene, weights: Reach2DCostWeights,
                  robot: Reach2DRobot) -> Tensor:
     """S [B, K] of predicted states [B, K, T, 6] under actions [B, K, T, 3]."""
     rows = states.movedim(-1, 0).contiguous()  # [6, B, K, T]: long contiguous rows are cheap on a CPU
@@ -53,7 +53,7 @@ def reach2d_cost(states: Tensor, actions: Tensor, scene: Scene, weights: Reach2D
     return tracking + effort + speed + obstacle_cost(x, y, scene, weights, robot)
 
 
-def residual_cost(states: Tensor, scene: Scene, weights: Reach2DCostWeights, robot: Reach2DRobot) -> Tensor:
+def residual_cost(states: Tensor, scene: PlanarScene, weights: Reach2DCostWeights, robot: Reach2DRobot) -> Tensor:
     """The obstacle term alone, from predicted states [B, K, T, 6]."""
     x, y = joint_coordinates(states.movedim(-1, 0), robot.link_lengths)
     return obstacle_cost(x, y, scene, weights, robot)

@@ -9,7 +9,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.params import build_params
 from torch_proxpi.tasks.planar_task import PlanarMujocoTask
 from torch_proxpi.tasks.reach2d.cost import Reach2DCostWeights, reach2d_cost, residual_cost
@@ -59,15 +59,15 @@ class Reach2DTask(PlanarMujocoTask):
         """state [..., 6] -> [..., 4, 2]: base, elbow, wrist and end effector (for costs and plots)."""
         return joint_points(state[..., :3], self.robot.link_lengths)
 
-    def cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: Scene) -> Tensor:
+    def cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: PlanarScene) -> Tensor:
         self.check_cost_inputs(state, states, actions, scene)
         return reach2d_cost(states, actions, scene, self.weights, self.robot)
 
-    def residual_cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: Scene) -> Tensor:
+    def residual_cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: PlanarScene) -> Tensor:
         self.check_cost_inputs(state, states, actions, scene)
         return residual_cost(states, scene, self.weights, self.robot)
 
-    def observation(self, state: Tensor, goal: Tensor) -> Tensor:
+    def goal_observation(self, state: Tensor, goal: Tensor) -> Tensor:
         """state [..., 6], goal [..., 2] -> [..., 11]: (sin q, cos q, dq, (target - end effector) / TO_GOAL_UNIT)."""
         self.check_observation_inputs(state, goal)
         q = state[..., :3]

@@ -1,10 +1,16 @@
 """The app end to end: `python -m torch_proxpi` on real MuJoCo with the committed SAC priors."""
+import hashlib
 import json
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
+
+from torch_proxpi.priors.checkpoint import sac_checkpoint_path
 
 pytestmark = pytest.mark.integration
 
@@ -29,11 +35,51 @@ def test_a_run_writes_results_and_diagnostics(tmp_path):
         assert diagnostics["positions"].shape == (2, 31, 2)
 
 
-def test_a_finished_run_is_skipped_when_started_again(tmp_path):
+def test_results_carry_their_provenance(tmp_path):
     out = tmp_path / "run"
-    assert app("task=reach2d", "scheme=vanilla", *SHORT, f"hydra.run.dir={out}").returncode == 0
-    again = app("task=reach2d", "scheme=vanilla", *SHORT, f"hydra.run.dir={out}")
-    assert again.returncode == 0 and "skipped" in again.stdout
+    assert app("task=nav2d", "scheme=warmstart", *TINY, f"hydra.run.dir={out}").returncode == 0
+    record = json.loads((out / "results.json").read_text())
+    assert record["config"]["task"]["episode_steps"] == 2 and record["config"]["choices"]["scheme"] == "warmstart"
+    assert "show_progress" not in record["config"] and len(record["config_sha256"]) == 64
+    (checkpoint, sha), = record["files_sha256"].items()
+    assert checkpoint.endswith("nav2d_sac.pt") and sha == hashlib.sha256(Path(checkpoint).read_bytes()).hexdigest()
+    assert record["git"] is None or len(record["git"]["commit"]) == 40
+    assert record["controller_s"] > 0 and record["diagnostics_s"] > 0 and record["plant_s"] > 0
+
+
+TINY = ["seeds=1", "task.episode_steps=2", "show_progress=false"]
+
+
+def rerun_skips(out, *overrides):
+    done = app(*TINY, *overrides, f"hydra.run.dir={out}")
+    assert done.returncode == 0, done.stderr
+    return "skipped" in done.stdout
+
+
+@pytest.mark.parametrize("first, changed", [
+    (["task.episode_steps=2"], ["task.episode_steps=3"]),  # a task key
+    (["task.episode_steps=2"], ["task.cost.terminal=2.0"]),  # a task key deep in the config
+    ([], ["controller.noise=single_instance"]),  # a controller key
+    (["scheme=gpc_cem"], ["scheme=gpc_cem", "scheme.elite_fraction=0.2"]),  # a scheme key other than alpha
+], ids=["episode_steps", "cost_weight", "noise", "elite_fraction"])
+def test_resume_reruns_whatever_changes_the_result_and_skips_an_identical_run(tmp_path, first, changed):
+    out = tmp_path / "run"
+    assert not rerun_skips(out, *first)
+    assert rerun_skips(out, *first)
+    assert not rerun_skips(out, *changed)
+    assert rerun_skips(out, "show_progress=true", *changed)  # only what cannot change the result differs
+
+
+def test_resume_reruns_when_the_checkpoint_changed(tmp_path):
+    checkpoint = tmp_path / "prior.pt"
+    shutil.copy(sac_checkpoint_path("nav2d"), checkpoint)
+    out = tmp_path / "run"
+    assert not rerun_skips(out, "scheme=proxpi", f"prior.checkpoint={checkpoint}")
+    payload = torch.load(checkpoint, weights_only=True)
+    payload["state_dict"]["mu.bias"] += 0.01  # a retrained prior, same path
+    torch.save(payload, checkpoint)
+    assert not rerun_skips(out, "scheme=proxpi", f"prior.checkpoint={checkpoint}")
+    assert rerun_skips(out, "scheme=proxpi", f"prior.checkpoint={checkpoint}")
 
 
 @pytest.mark.parametrize("override, message", [

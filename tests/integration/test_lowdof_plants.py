@@ -124,10 +124,12 @@ def test_collision_is_detected_from_contacts_and_sticky():
     command = nav_straight_commands(task, env)
     while not env.collided().item():
         env.step(command)
-        assert len(env.position_history()[0]) < 60, "never reached the cylinder"
+        assert env.trace().steps < 60, "never reached the cylinder"
     for _ in range(30):
         env.step(-command)  # back away: the flag stays
     assert env.datas[0].ncon == 0 and env.collided().item()
+    trace = env.trace()
+    assert 0 < trace.collision_step.item() < trace.steps - 29
     env.reset()
     assert not env.collided().item()
 
@@ -137,11 +139,15 @@ def test_env_records_the_executed_trajectory(task):
     x0 = env.reset()
     for _ in range(4):
         env.step(torch.zeros(3, task.action_dim))
-    assert env.position_history().shape == (3, 5, 2)
-    assert env.state_history().shape == (3, 5, task.state_dim)
-    assert torch.equal(env.state_history()[:, 0], x0)
-    assert env.error_history().shape == (3, 4)
-    assert torch.allclose(env.position_error(), env.error_history()[:, -1])
-    assert (env.initial_error() > 0).all()
+    trace = env.trace()
+    assert trace.signals["positions"].shape == (3, 5, 2)
+    assert trace.states.shape == (3, 5, task.state_dim)
+    assert torch.equal(trace.states[:, 0], x0)
+    errors = task.position_errors(trace, env.scene)
+    assert errors.shape == (3, 5) and (errors[:, 0] > 0).all()
+    assert torch.allclose(task.position_error(env), errors[:, -1])
+    assert task.progress(trace, env.scene).shape == (3,)
+    with pytest.raises(ValueError, match="finite controls"):
+        env.step(torch.full((3, task.action_dim), float("nan")))
     with pytest.raises(ValueError, match=r"action: expected shape \[B=3, nu=3\], got \[3, 2\]"):
         env.step(torch.zeros(3, 2))

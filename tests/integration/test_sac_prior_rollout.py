@@ -21,16 +21,14 @@ def task(request):
 
 
 def test_prior_alone_reaches_the_goal_in_distribution(task):
-    prior = load_sac_prior(task, horizon=HORIZON)
-    result = run_prior_only(task, prior.policy, SEEDS, ood=False)
+    result = run_prior_only(task, load_sac_prior(task, horizon=1), SEEDS, ood=False)
     assert not result.collided.any()
     # 50-seed means: reach2d's prior ~0.98 (worst seed ~0.92, about 1 cm short), nav2d's ~0.999
     assert result.progress.mean() > 0.95 and (result.progress > 0.9).all(), result.progress
 
 
 def test_prior_alone_collides_with_the_ood_obstacle(task):
-    prior = load_sac_prior(task, horizon=HORIZON)
-    result = run_prior_only(task, prior.policy, SEEDS, ood=True)
+    result = run_prior_only(task, load_sac_prior(task, horizon=1), SEEDS, ood=True)
     assert result.collided.sum() > len(SEEDS) / 2, result.collided
 
 
@@ -40,10 +38,10 @@ def test_horizon_prior_predicts_the_plant_under_its_own_plan(task):
     env = task.make_env(SEEDS, ood=False)
     state = env.reset()
     with torch.no_grad():
-        plan = prior(state, env.scene.goal)
+        plan = prior(state, env.scene)
         predicted = state
         for t in range(HORIZON):
             predicted = prior.dynamics.step(predicted, plan[:, t])
             reached = env.step(plan[:, t])
     torch.testing.assert_close(reached, predicted, rtol=1e-3, atol=1e-3)
-    assert prior.log_prob(state, env.scene.goal, plan[:, None]).shape == (len(SEEDS), 1)
+    assert prior.log_prob(state, env.scene, plan[:, None]).shape == (len(SEEDS), 1)

@@ -11,7 +11,12 @@ T, NU = 4, 2
 
 
 class ConstantPrior(nn.Module):
-    def forward(self, state, goal):
+    horizon, action_dim, source_files = T, NU, ()
+
+    def reset(self, batch_size, seeds):
+        pass
+
+    def forward(self, state, scene):
         return torch.ones(state.shape[0], T, NU)
 
 
@@ -28,10 +33,10 @@ def reference(seed_batch=2):
 
 @pytest.mark.parametrize("rho", [0.0, 0.3, 1.0])
 def test_the_prior_is_the_lerp_of_reference_and_learned(rho):
-    state, goal = torch.ones(2, NU), torch.zeros(2, 2)
+    state, scene = torch.ones(2, NU), None
     prior = InterpolatedPrior(reference(), ConstantPrior(), rho)
-    expected_reference = reference()(state, goal)
-    assert torch.allclose(prior(state, goal), torch.lerp(expected_reference, torch.ones(2, T, NU), rho))
+    expected_reference = reference()(state, scene)
+    assert torch.allclose(prior(state, scene), torch.lerp(expected_reference, torch.ones(2, T, NU), rho))
 
 
 def test_the_reference_carries_its_plan_to_the_next_replan():

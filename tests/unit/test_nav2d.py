@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.nav2d import Nav2DTask
 from torch_proxpi.tasks.nav2d.cost import footprint_clearance
 from torch_proxpi.tasks.nav2d.robot import nav2d_mjcf
@@ -57,7 +57,7 @@ def test_costs_are_per_problem_and_finite(task):
     state = torch.zeros(B, 6)
     actions = torch.zeros(B, K, T, 3)
     states = task.make_planning_model(None, "torch").rollout(state, actions)
-    scene = Scene(goal=torch.tensor([[1.0, 0.0], [3.0, 0.0]]), obstacles=torch.zeros(B, 0, 3))
+    scene = PlanarScene(goal=torch.tensor([[1.0, 0.0], [3.0, 0.0]]), obstacles=torch.zeros(B, 0, 3))
     S = task.cost(state, states, actions, scene)
     assert S.shape == (B, K) and torch.isfinite(S).all()
     assert (S[1] > S[0]).all()  # the farther goal costs more
@@ -68,8 +68,8 @@ def test_obstacle_term_penalises_overlap_only(task):
     state = torch.zeros(1, 6)
     states = torch.zeros(1, 1, 3, 6)
     actions = torch.zeros(1, 1, 3, 3)
-    far = Scene(torch.zeros(1, 2), torch.tensor([[[5.0, 0.0, 0.3]]]))
-    on_top = Scene(torch.zeros(1, 2), torch.tensor([[[0.2, 0.0, 0.3]]]))
+    far = PlanarScene(torch.zeros(1, 2), torch.tensor([[[5.0, 0.0, 0.3]]]))
+    on_top = PlanarScene(torch.zeros(1, 2), torch.tensor([[[0.2, 0.0, 0.3]]]))
     assert task.residual_cost(state, states, actions, far).item() == 0.0
     assert task.residual_cost(state, states, actions, on_top).item() > 100.0
     assert torch.isfinite(task.cost(state, states, actions, on_top)).all()
@@ -86,7 +86,7 @@ def test_footprint_clearance_is_exact_for_a_rotated_box(task):
 
 def test_observation_is_the_goal_and_velocity_in_the_body_frame(task):
     state = torch.tensor([[1.0, 1.0, np.pi / 2, 0.0, 2.0, 0.3]])
-    obs = task.observation(state, torch.tensor([[1.0, 3.0]]))
+    obs = task.observation(state, PlanarScene(torch.tensor([[1.0, 3.0]]), torch.zeros(1, 0, 3)))
     assert obs.shape == (1, task.obs_dim)
     assert torch.allclose(obs, torch.tensor([[2.0, 0.0, 2.0, 0.0, 0.3]]), atol=1e-6)
 
@@ -111,7 +111,7 @@ def test_wrong_action_shape_names_expected_and_actual(task):
     model = task.make_planning_model(None, "torch")
     with pytest.raises(ValueError, match=r"actions: expected shape \[B=2, K, T, nu=3\], got \[2, 4, 20, 2\]"):
         model.rollout(torch.zeros(2, 6), torch.zeros(2, 4, 20, 2))
-    with pytest.raises(ValueError, match=r"backend: expected one of"):
+    with pytest.raises(ValueError, match=r"controller.backend: task 'nav2d' offers \['torch', 'mujoco'\], got 'jax'"):
         task.make_planning_model(None, "jax")
 
 

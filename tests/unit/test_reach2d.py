@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.reach2d import Reach2DTask
 from torch_proxpi.tasks.reach2d.cost import link_clearance
 from torch_proxpi.tasks.reach2d.robot import joint_coordinates, reach2d_mjcf
@@ -84,23 +84,23 @@ def test_costs_are_per_problem_and_finite(task):
     state = torch.zeros(B, 6)
     actions = torch.zeros(B, K, T, 3)
     states = task.make_planning_model(None, "torch").rollout(state, actions)
-    scene = Scene(goal=torch.tensor([[0.9, 0.0], [0.0, 0.6]]), obstacles=torch.zeros(B, 0, 3))
+    scene = PlanarScene(goal=torch.tensor([[0.9, 0.0], [0.0, 0.6]]), obstacles=torch.zeros(B, 0, 3))
     S = task.cost(state, states, actions, scene)
     assert S.shape == (B, K) and torch.isfinite(S).all()
     assert (S[1] > S[0]).all()  # the arm lies along +x: the second target is farther
-    blocked = Scene(scene.goal, torch.tensor([[[0.5, 0.0, 0.05]], [[5.0, 5.0, 0.05]]]))
+    blocked = PlanarScene(scene.goal, torch.tensor([[[0.5, 0.0, 0.05]], [[5.0, 5.0, 0.05]]]))
     residual = task.residual_cost(state, states, actions, blocked)
     assert (residual[0] > 100).all() and (residual[1] == 0).all()
 
 
 def test_observation_layout(task):
     state = torch.tensor([[0.0, 0.0, 0.0, 1.0, 2.0, 3.0]])
-    obs = task.observation(state, torch.tensor([[1.0, 0.5]]))
+    obs = task.observation(state, PlanarScene(torch.tensor([[1.0, 0.5]]), torch.zeros(1, 0, 3)))
     assert obs.shape == (1, task.obs_dim)
     assert torch.allclose(obs[0, 6:9], torch.tensor([1.0, 2.0, 3.0]))
     assert torch.allclose(obs[0, 9:], torch.tensor([1.0 - task.robot.reach, 0.5]) / TO_GOAL_UNIT, atol=1e-5)
     with pytest.raises(ValueError, match=r"state, goal: expected \[..., 6\] and \[..., 2\]"):
-        task.observation(torch.zeros(1, 5), torch.zeros(1, 2))
+        task.goal_observation(torch.zeros(1, 5), torch.zeros(1, 2))
 
 
 def test_seed_gives_a_reachable_target_and_ood_cylinder_across_the_straight_route(task):
@@ -125,7 +125,7 @@ def test_ood_cylinder_leaves_the_id_start_target_distribution_alone():
 
 
 def test_wrong_action_shape_names_expected_and_actual(task):
-    scene = Scene(torch.zeros(2, 2), torch.zeros(2, 0, 3))
+    scene = PlanarScene(torch.zeros(2, 2), torch.zeros(2, 0, 3))
     with pytest.raises(ValueError, match=r"actions: expected shape \[B=2, K, T, nu=3\], got \[2, 4, 20\]"):
         task.cost(torch.zeros(2, 6), torch.zeros(2, 4, 20, 6), torch.zeros(2, 4, 20), scene)
     with pytest.raises(ValueError, match=r"states: expected shape \[B=2, K=4, T=20, nx=6\], got \[2, 4, 19, 6\]"):

@@ -14,7 +14,9 @@ from torch_proxpi.priors import ClosedLoopPolicyPrior, TanhGaussianActor, load_a
 from torch_proxpi.priors.checkpoint import sac_checkpoint_path
 from torch_proxpi.priors.goal_env import GoalReward
 from torch_proxpi.priors.prior_only import run_prior_only
-from torch_proxpi.tasks.base import Env, Scene
+from torch_proxpi.tasks.base import Env, EpisodeTrace, PlanarScene
+from torch_proxpi.tasks.metrics import progress
+from torch_proxpi.tasks.planar_task import PlanarMujocoTask
 
 DT = 0.1
 REWARD = GoalReward(progress=1.0, distance=0.1, control=0.01, precision=1.0, precision_length=0.05)
@@ -39,7 +41,7 @@ class PointMassEnv(Env):
         goal = torch.rand(count, 2, generator=generator, dtype=torch.float64) * 2 - 1
         midpoint = (self._start[:, :2] + goal) / 2
         obstacles = torch.cat([midpoint, torch.full((count, 1), 0.2, dtype=torch.float64)], -1)[:, None]
-        self.scene = Scene(goal, obstacles if ood else obstacles[:, :0])
+        self.scene = PlanarScene(goal, obstacles if ood else obstacles[:, :0])
         self._dynamics = PointMassDynamics()
         self.reset()
 
@@ -47,26 +49,32 @@ class PointMassEnv(Env):
     def batch_size(self) -> int:
         return self._start.shape[0]
 
+    @property
+    def action_dim(self) -> int:
+        return 3
+
     def reset(self) -> Tensor:
-        self._state = self._start.clone()
-        self._collided = torch.zeros(self.batch_size, dtype=torch.bool)
+        self._states = [self._start.clone()]
+        self._collision_step = torch.full((self.batch_size,), -1)
         return self.state()
 
     def step(self, action: Tensor) -> Tensor:
-        self._state = self._dynamics.step(self._state, action.to(self._state.dtype))
+        state = self._dynamics.step(self._states[-1], action.to(torch.float64))
+        self._states.append(state)
         centres, radii = self.scene.obstacles[..., :2], self.scene.obstacles[..., 2]
-        inside = (self._state[:, None, :2] - centres).norm(dim=-1) < radii
-        self._collided |= inside.any(-1)
+        inside = ((state[:, None, :2] - centres).norm(dim=-1) < radii).any(-1)
+        self._collision_step[inside & (self._collision_step < 0)] = len(self._states) - 1
         return self.state()
 
     def state(self) -> Tensor:
-        return self._state.clone()
+        return self._states[-1].clone()
 
     def collided(self) -> Tensor:
-        return self._collided.clone()
+        return self._collision_step >= 0
 
-    def position_error(self) -> Tensor:
-        return (self._state[:, :2] - self.scene.goal).norm(dim=-1)
+    def trace(self) -> EpisodeTrace:
+        states = torch.stack(self._states, dim=1)
+        return EpisodeTrace(states, {"positions": states[..., :2]}, self.collided(), self._collision_step.clone())
 
 
 class PointMassTask:
@@ -84,10 +92,19 @@ class PointMassTask:
     def dynamics(self) -> PointMassDynamics:
         return PointMassDynamics()
 
-    def observation(self, state: Tensor, goal: Tensor) -> Tensor:
+    def observation(self, state: Tensor, scene: PlanarScene) -> Tensor:
+        goal = scene.goal.to(state).reshape(state.shape[0], *[1] * (state.dim() - 2), 2)
         offset = goal - state[..., :2]
         heading = state[..., 2:3]
         return torch.cat([offset, torch.cos(heading), torch.sin(heading)], -1)
+
+    def progress(self, trace: EpisodeTrace, scene: PlanarScene) -> Tensor:
+        errors = PlanarMujocoTask.position_errors(trace, scene)
+        return progress(errors[:, 1:], errors[:, 0], trace.collided)
+
+    @staticmethod
+    def position_error(env: PointMassEnv) -> Tensor:
+        return (env.state()[:, :2] - env.scene.goal).norm(dim=-1)
 
 
 def make_actor(seed: int = 0, low=(-1.0, -1.0, -2.0), high=(1.0, 1.0, 2.0), obs_dim: int = 4) -> TanhGaussianActor:
@@ -237,7 +254,7 @@ def test_prior_config_builds_the_horizon_prior(tmp_path: Path):
         cfg = compose(config_name="prior/sac", overrides=[f"prior.checkpoint={path}"])
     prior = instantiate(learned_prior_config(cfg.prior), task=PointMassTask(), horizon=7)
     assert isinstance(prior, ClosedLoopPolicyPrior)
-    assert prior(torch.zeros(2, 3), torch.ones(2, 2)).shape == (2, 7, 3)
+    assert prior(torch.zeros(2, 3), PlanarScene(torch.ones(2, 2), torch.zeros(2, 0, 3))).shape == (2, 7, 3)
 
 
 # --- horizon prior ----------------------------------------------------------------------------
@@ -248,26 +265,27 @@ def make_horizon_prior(horizon: int = 6) -> ClosedLoopPolicyPrior:
     return ClosedLoopPolicyPrior(make_actor(), task.dynamics(), task.observation, horizon)
 
 
-def problems(batch: int) -> tuple[Tensor, Tensor]:
+def problems(batch: int) -> tuple[Tensor, PlanarScene]:
     generator = torch.Generator().manual_seed(batch)
-    return torch.randn(batch, 3, generator=generator), torch.randn(batch, 2, generator=generator)
+    goal = torch.randn(batch, 2, generator=generator)
+    return torch.randn(batch, 3, generator=generator), PlanarScene(goal, torch.zeros(batch, 0, 3))
 
 
 def test_horizon_prior_rolls_the_mean_action_through_the_twin():
     prior = make_horizon_prior()
-    state, goal = problems(4)
-    plan = prior(state, goal)
+    state, scene = problems(4)
+    plan = prior(state, scene)
     assert plan.shape == (4, 6, 3)
     expected_state = state
     for t in range(6):
-        torch.testing.assert_close(plan[:, t], prior.policy(prior.observation(expected_state, goal)))
+        torch.testing.assert_close(plan[:, t], prior.policy(prior.observation(expected_state, scene)))
         expected_state = prior.dynamics.step(expected_state, plan[:, t])
 
 
 def test_horizon_prior_is_differentiable_in_the_policy_parameters():
     prior = make_horizon_prior()
-    state, goal = problems(3)
-    prior(state, goal).square().sum().backward()
+    state, scene = problems(3)
+    prior(state, scene).square().sum().backward()
     # the mean action does not depend on the log_std head
     gradients = [p.grad for name, p in prior.policy.named_parameters() if not name.startswith("log_std")]
     assert all(g is not None and torch.isfinite(g).all() for g in gradients)
@@ -276,61 +294,62 @@ def test_horizon_prior_is_differentiable_in_the_policy_parameters():
 
 def test_batched_horizon_prior_equals_each_problem_alone():
     prior = make_horizon_prior()
-    state, goal = problems(5)
+    state, scene = problems(5)
     samples = torch.randn(5, 4, 6, 3) * 0.5
     with torch.no_grad():
-        batched_plan, batched_log_prob = prior(state, goal), prior.log_prob(state, goal, samples)
+        batched_plan, batched_log_prob = prior(state, scene), prior.log_prob(state, scene, samples)
         for b in range(5):
-            torch.testing.assert_close(batched_plan[b:b + 1], prior(state[b:b + 1], goal[b:b + 1]))
+            torch.testing.assert_close(batched_plan[b:b + 1], prior(state[b:b + 1], scene.select([b])))
             torch.testing.assert_close(batched_log_prob[b:b + 1],
-                                       prior.log_prob(state[b:b + 1], goal[b:b + 1], samples[b:b + 1]))
+                                       prior.log_prob(state[b:b + 1], scene.select([b]), samples[b:b + 1]))
 
 
 def test_sequence_log_prob_sums_the_policy_along_the_sample_own_states():
     prior = make_horizon_prior()
-    state, goal = problems(2)
+    state, scene = problems(2)
     samples = torch.randn(2, 3, 6, 3) * 0.5
     with torch.no_grad():
-        log_prob = prior.log_prob(state, goal, samples)
+        log_prob = prior.log_prob(state, scene, samples)
         assert log_prob.shape == (2, 3)
         for b in range(2):
             for k in range(3):
                 x, total = state[b], torch.zeros(())
                 for t in range(6):
-                    total = total + prior.policy.log_prob(prior.observation(x, goal[b]), samples[b, k, t])
+                    total = total + prior.policy.log_prob(prior.observation(x[None], scene.select([b]))[0], samples[b, k, t])
                     x = prior.dynamics.step(x, samples[b, k, t])
                 torch.testing.assert_close(log_prob[b, k], total)
 
 
 def test_prior_plan_is_more_likely_than_perturbed_sequences():
     prior = make_horizon_prior()
-    state, goal = problems(3)
+    state, scene = problems(3)
+    generator = torch.Generator().manual_seed(0)
     with torch.no_grad():
-        plan = prior(state, goal)
-        samples = torch.stack([plan, plan + 0.3 * torch.randn_like(plan)], dim=1)
-        log_prob = prior.log_prob(state, goal, samples)
+        plan = prior(state, scene)
+        samples = torch.stack([plan, plan + 0.3 * torch.randn(plan.shape, generator=generator)], dim=1)
+        log_prob = prior.log_prob(state, scene, samples)
     assert (log_prob[:, 0] > log_prob[:, 1]).all()
 
 
 def test_horizon_prior_follows_the_module_to_another_dtype():
     prior = make_horizon_prior().double()
-    state, goal = problems(2)
-    plan = prior(state.double(), goal.double())
+    state, scene = problems(2)
+    plan = prior(state.double(), scene.to('cpu', torch.float64))
     assert plan.dtype == torch.float64
-    assert prior.log_prob(state.double(), goal.double(), plan[:, None]).dtype == torch.float64
+    assert prior.log_prob(state.double(), scene.to('cpu', torch.float64), plan[:, None]).dtype == torch.float64
 
 
 def test_horizon_prior_rejects_bad_shapes():
     prior = make_horizon_prior()
-    state, goal = problems(2)
+    state, scene = problems(2)
     with pytest.raises(ValueError, match=r"horizon=0"):
         ClosedLoopPolicyPrior(prior.policy, prior.dynamics, prior.observation, 0)
     with pytest.raises(ValueError, match=r"state has shape \(3,\), expected \[B, nx\]"):
-        prior(state[0], goal)
-    with pytest.raises(ValueError, match=r"goal has shape \(3, 2\), expected \[B=2, 2\]"):
-        prior(state, torch.zeros(3, 2))
+        prior(state[0], scene)
+    with pytest.raises(ValueError, match=r"scene: expected 2 problems in every field, got \{'goal': 3"):
+        prior(state, scene.select([0, 1, 1]))
     with pytest.raises(ValueError, match=r"samples have shape \(2, 6, 3\)"):
-        prior.log_prob(state, goal, torch.zeros(2, 6, 3))
+        prior.log_prob(state, scene, torch.zeros(2, 6, 3))
 
 
 # --- progress, gym adapter, training ----------------------------------------------------------
@@ -342,8 +361,10 @@ def test_prior_only_rollout_scores_a_goal_seeking_policy():
     def straight_to_goal(obs: Tensor) -> Tensor:  # heading stays 0, so body frame = world frame
         return torch.cat([(obs[..., :2] / DT).clamp(-1, 1), torch.zeros_like(obs[..., :1])], -1)
 
-    free = run_prior_only(task, straight_to_goal, range(6), ood=False)
-    blocked = run_prior_only(task, straight_to_goal, range(6), ood=True)
+    straight_to_goal.action_dim = 3
+    prior = ClosedLoopPolicyPrior(straight_to_goal, task.dynamics(), task.observation, horizon=1)
+    free = run_prior_only(task, prior, range(6), ood=False)
+    blocked = run_prior_only(task, prior, range(6), ood=True)
     assert (free.progress > 0.99).all() and not free.collided.any()
     assert blocked.collided.all() and (blocked.progress == 0).all()
 

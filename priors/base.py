@@ -1,0 +1,39 @@
+"""The contract every learned prior implements: observations of the current state -> U_p [B, T, nu].
+
+All four prior families (SAC rolled out in closed loop, flow matching predicting the whole sequence,
+locomotion policies held constant, ACT predicting a chunk) and the wrappers (the interpolation of
+eq. 28) are ``nn.Module``s, so a prior shares the controller's device and autograd graph.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Protocol, runtime_checkable
+
+from torch import Tensor
+
+from torch_proxpi.tasks.base import Scene
+
+
+@runtime_checkable
+class Prior(Protocol):
+    """Called once per control period, before the controller's update, with the plant's state.
+
+    horizon, action_dim: U_p is [B, horizon, action_dim].
+    source_files: every checkpoint or model file it loaded (their sha256 goes into results.json).
+    log_prob (optional, Residual-MPPI needs it): (state, scene, samples [B, K, T, nu]) -> [B, K].
+    """
+
+    horizon: int
+    action_dim: int
+    source_files: tuple[Path, ...]
+
+    def reset(self, batch_size: int, seeds: Sequence[int]) -> None:
+        """Start B episodes: forget history and carried plans; seed any randomness per problem."""
+
+    def __call__(self, state: Tensor, scene: Scene) -> Tensor:
+        """state [B, nx] -> U_p [B, horizon, action_dim]."""
+
+
+def has_log_prob(prior: Prior) -> bool:
+    return callable(getattr(prior, "log_prob", None))
