@@ -53,13 +53,16 @@ class MujocoPlanningModel:
         if B != len(self.models):
             raise ValueError(f"state: expected B={len(self.models)} (one per plant model), got {B}")
         x0 = self.layout.to_physics(state.detach().cpu().double().numpy()).repeat(K, axis=0)
-        controls = np.repeat(actions.detach().cpu().double().numpy(), self.substeps, axis=2)
-        physics, sensordata = self._pool.rollout(self._models_for(K), self._datas, x0,
-                                                 controls.reshape(B * K, T * self.substeps, nu))
-        at_boundary = slice(self.substeps - 1, None, self.substeps)
-        predicted = self.layout.from_physics(physics[:, at_boundary])
+        controls = np.repeat(actions.detach().cpu().double().numpy(), self.substeps, axis=2).reshape(B * K, -1, nu)
         if self.sensors:
-            predicted = np.concatenate((predicted, sensordata[:, at_boundary]), axis=-1)
+            # A step's sensors are those of the state it starts from, so the readings of a boundary
+            # state come with the step after it: one more physics step reads the last boundary.
+            controls = np.concatenate((controls, controls[:, -1:]), axis=1)
+        physics, sensordata = self._pool.rollout(self._models_for(K), self._datas, x0, controls)
+        steps = T * self.substeps
+        predicted = self.layout.from_physics(physics[:, self.substeps - 1:steps:self.substeps])
+        if self.sensors:
+            predicted = np.concatenate((predicted, sensordata[:, self.substeps:steps + 1:self.substeps]), axis=-1)
         return torch.from_numpy(predicted.reshape(B, K, T, -1)).to(device=actions.device, dtype=actions.dtype)
 
     def close(self) -> None:
