@@ -6,6 +6,7 @@ Layout (loaded with ``weights_only=True``, so no pickled code runs):
     action_low, action_high   [nu] float32
     state_dict    the actor's parameters
     obs_spec      {"task": name, "obs_dim": n} - which Task.observation the actor expects
+    task_parameters  Task.prior_parameters() of the task it was trained on (plant and ID world)
     metadata      free-form provenance (training config, timesteps, evaluation scores)
 """
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Any
 import torch
 
 from torch_proxpi.priors.tanh_gaussian_actor import TanhGaussianActor
+from torch_proxpi.priors.task_match import check_task_match
 
 CHECKPOINT_FORMAT = "torch_proxpi.tanh_gaussian_actor.v1"
 CHECKPOINT_DIR = Path(__file__).resolve().parent / "checkpoints"
@@ -35,7 +37,8 @@ def sac_checkpoint_path(task_name: str) -> Path:
     return path
 
 
-def save_actor(path: str | Path, actor: TanhGaussianActor, task_name: str, metadata: dict[str, Any]) -> Path:
+def save_actor(path: str | Path, actor: TanhGaussianActor, task_name: str, metadata: dict[str, Any],
+               task_parameters: dict[str, Any] | None = None) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {
@@ -45,14 +48,20 @@ def save_actor(path: str | Path, actor: TanhGaussianActor, task_name: str, metad
         "action_high": actor.action_high.detach().cpu().float(),
         "state_dict": {name: value.detach().cpu().float() for name, value in actor.state_dict().items()},
         "obs_spec": {"task": task_name, "obs_dim": actor.obs_dim},
+        "task_parameters": task_parameters,
         "metadata": metadata,
     }
     torch.save(payload, path)
     return path
 
 
-def load_actor(path: str | Path, expected_task: str | None = None) -> TanhGaussianActor:
-    """Rebuild the actor from a checkpoint; ``expected_task`` guards against another task's observation layout."""
+def load_actor(path: str | Path, expected_task: str | None = None, task_parameters: dict[str, Any] | None = None,
+               allow_task_mismatch: bool = False) -> TanhGaussianActor:
+    """Rebuild the actor from a checkpoint.
+
+    expected_task guards against another task's observation layout; task_parameters (the task's
+    ``prior_parameters()``) against a plant or ID world other than the one it was trained on.
+    """
     path = Path(path)
     if not path.is_file():
         hint = f"; train one with: {training_command(expected_task)}" if expected_task else ""
@@ -64,6 +73,8 @@ def load_actor(path: str | Path, expected_task: str | None = None) -> TanhGaussi
     task_name = payload["obs_spec"]["task"]
     if expected_task is not None and task_name != expected_task:
         raise ValueError(f"{path} holds a prior for task {task_name!r}, expected {expected_task!r}")
+    check_task_match(str(path), payload.get("task_parameters"), task_parameters, training_command(task_name),
+                     allow_task_mismatch)
     architecture = payload["architecture"]
     actor = TanhGaussianActor(
         obs_dim=architecture["obs_dim"],

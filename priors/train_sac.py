@@ -3,8 +3,9 @@
     python -m torch_proxpi.priors.train_sac task=nav2d
     python -m torch_proxpi.priors.train_sac task=reach2d total_timesteps=50000 seed=1
 
-Configs: conf/train_sac/ (train.yaml, task/<name>.yaml). The checkpoint's metadata records the
-config, the wall time and the prior-only ID/OOD progress on the evaluation seeds.
+Configs: conf/train_sac.yaml with the app's own conf/task/<name>.yaml (one source for the plant)
+and conf/sac_training/<name>.yaml (reward, budget). The checkpoint records the task parameters it
+was trained on; its metadata the config, the wall time and the prior-only ID/OOD progress.
 """
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ from stable_baselines3.common.monitor import Monitor
 
 from torch_proxpi.priors.checkpoint import CHECKPOINT_DIR, save_actor
 from torch_proxpi.priors.goal_env import GoalReachingGymEnv, GoalReward
+from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
 from torch_proxpi.priors.prior_only import evaluate_both_worlds
 from torch_proxpi.priors.sb3_export import actor_from_sb3
 from torch_proxpi.priors.tanh_gaussian_actor import TanhGaussianActor
@@ -35,8 +37,8 @@ def train_actor(task: Task, cfg: DictConfig) -> tuple[TanhGaussianActor, float]:
     torch.set_num_threads(cfg.torch_threads)
     env = GoalReachingGymEnv(
         task,
-        GoalReward(**cfg.task.reward),
-        episode_steps=cfg.task.episode_steps,
+        GoalReward(**cfg.sac_training.reward),
+        episode_steps=task.episode_steps,
         first_episode_seed=cfg.first_episode_seed,
     )
     sac_kwargs = OmegaConf.to_container(cfg.sac, resolve=True)
@@ -56,10 +58,11 @@ def train_actor(task: Task, cfg: DictConfig) -> tuple[TanhGaussianActor, float]:
 
 
 def train_sac(cfg: DictConfig) -> Path:
-    task: Task = instantiate(cfg.task.env)
+    task: Task = instantiate(cfg.task, _convert_="all")
     actor, wall_s = train_actor(task, cfg)
     log.info("trained %s for %d steps in %.0f s", task.name, cfg.total_timesteps, wall_s)
-    scores = evaluate_both_worlds(task, actor, cfg.eval.first_seed, cfg.eval.seeds)
+    prior = ClosedLoopPolicyPrior(actor, task.dynamics(), task.observation, horizon=1)
+    scores = evaluate_both_worlds(task, prior, cfg.eval.first_seed, cfg.eval.seeds)
     log.info("prior-only progress: %s", scores)
     output = Path(to_absolute_path(cfg.output)) if cfg.output is not None else CHECKPOINT_DIR / f"{task.name}_sac.pt"
     metadata = {
@@ -69,12 +72,12 @@ def train_sac(cfg: DictConfig) -> Path:
         "stable_baselines3": str(stable_baselines3.__version__),
         "torch": str(torch.__version__),
     }
-    save_actor(output, actor, task.name, metadata)
+    save_actor(output, actor, task.name, metadata, task.prior_parameters())
     log.info("wrote %s (%d bytes)", output, output.stat().st_size)
     return output
 
 
-@hydra.main(version_base=None, config_path="pkg://torch_proxpi.conf.train_sac", config_name="train")
+@hydra.main(version_base=None, config_path="pkg://torch_proxpi.conf", config_name="train_sac")
 def main(cfg: DictConfig) -> None:
     train_sac(cfg)
 

@@ -206,6 +206,11 @@ class Task(ABC):
         """The robot's silhouette in the plot plane, [B, P, 2] with NaN rows between pieces, or None."""
         return None
 
+    def prior_parameters(self) -> Optional[dict[str, Any]]:
+        """What a learned prior of this task depends on (the plant, its in-distribution world), as plain
+        JSON-like values; a checkpoint records them and refuses to load on a task where they differ."""
+        return None
+
     def lam_for(self, scheme: str) -> float:
         """The task's temperature for ``scheme`` (Table I gives the Go2's ProxPI its own)."""
         return temperature_for(self.controller_defaults["lam"], scheme)

@@ -1,6 +1,8 @@
 """What the two low-DoF MuJoCo tasks share: the batched plant, the eq. 24 metric and input checks."""
 from __future__ import annotations
 
+import dataclasses
+import json
 from abc import abstractmethod
 from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
@@ -59,6 +61,12 @@ class PlanarMujocoTask(Task):
     @abstractmethod
     def goal_observation(self, state: Tensor, goal: Tensor) -> Tensor:
         """Policy input from the state [..., nx] and the goal [..., 2]."""
+
+    def prior_parameters(self) -> dict[str, Any]:
+        scenario = {k: v for k, v in dataclasses.asdict(self.scenario).items() if k not in self.scenario.OOD_ONLY}
+        parameters = {"control_dt": self.control_dt, "physics_dt": self.physics_dt,
+                      "robot": dataclasses.asdict(self.robot), "scenario": scenario}
+        return json.loads(json.dumps(parameters))  # tuples become lists, as in a checkpoint
 
     def make_env(self, seeds: Sequence[int], ood: bool | None = None) -> MujocoBatchEnv:
         ood = self.ood if ood is None else bool(ood)

@@ -3,6 +3,8 @@
 _target_: torch_proxpi.priors.load_sac_prior
 # null: the committed priors/checkpoints/<task>_sac.pt (train with python -m torch_proxpi.priors.train_sac task=<task>)
 checkpoint: null
+# true: load it even where the task's plant or ID world differs from the one it was trained on
+allow_task_mismatch: false
 # Eq. 28: U_p(rho) = (1 - rho) U_ref + rho U_sac, U_ref from a vanilla MPPI with reference_samples per replan.
 rho: null
 reference_samples: 128

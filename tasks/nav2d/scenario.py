@@ -2,12 +2,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 
 @dataclass(frozen=True)
 class Nav2DScenario:
+    #: keys that only place the OOD obstacle: the in-distribution world (a prior's training set) ignores them
+    OOD_ONLY: ClassVar[tuple[str, ...]] = ("obstacle_radius", "obstacle_fraction", "obstacle_offset")
+
     start_half_width: float = 1.0  # start (x, y) uniform in [-w, w]^2, yaw uniform in [-pi, pi)
     goal_distance: tuple[float, float] = (2.5, 3.5)  # [m] start-to-goal distance, uniform; direction uniform
     obstacle_radius: float = 0.3  # [m] OOD cylinder

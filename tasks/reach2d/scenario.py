@@ -3,6 +3,7 @@ that blocks the end effector's straight route, which the arm passes on the base 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import torch
@@ -13,6 +14,9 @@ from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_coordinates, jo
 
 @dataclass(frozen=True)
 class Reach2DScenario:
+    #: keys that only place the OOD cylinder: the in-distribution world (a prior's training set) ignores them
+    OOD_ONLY: ClassVar[tuple[str, ...]] = ("obstacle_radius", "overlap")
+
     shoulder_range: tuple[float, float] = (-3.14159, 3.14159)  # q1 of start and goal configurations
     elbow_range: tuple[float, float] = (-2.2, 2.2)  # q2 and q3 of start and goal configurations
     travel: tuple[float, float] = (0.45, 0.9)  # [m] admissible start-to-target end-effector distance

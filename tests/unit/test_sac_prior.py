@@ -92,6 +92,9 @@ class PointMassTask:
     def dynamics(self) -> PointMassDynamics:
         return PointMassDynamics()
 
+    def prior_parameters(self) -> None:
+        return None  # a test task: nothing to check a checkpoint against
+
     def observation(self, state: Tensor, scene: PlanarScene) -> Tensor:
         goal = scene.goal.to(state).reshape(state.shape[0], *[1] * (state.dim() - 2), 2)
         offset = goal - state[..., :2]
@@ -231,6 +234,32 @@ def test_checkpoint_of_another_task_or_format_is_rejected(tmp_path: Path):
     torch.save({"format": "something else"}, tmp_path / "other.pt")
     with pytest.raises(ValueError, match="format 'something else'"):
         load_actor(tmp_path / "other.pt")
+
+
+def test_a_checkpoint_loads_only_on_the_task_parameters_it_was_trained_on(tmp_path: Path):
+    trained = {"control_dt": 0.1, "robot": {"mass": 65.0, "footprint": [0.73, 0.61]}}
+    path = save_actor(tmp_path / "prior.pt", make_actor(), "point_mass", {}, task_parameters=trained)
+    load_actor(path, "point_mass", trained)
+    edited = {"control_dt": 0.1, "robot": {"mass": 70.0, "footprint": [0.73, 0.61]}}
+    with pytest.raises(ValueError, match=r"robot.mass: 65.0 \(trained\) vs 70.0 \(task\).*allow_task_mismatch=true"):
+        load_actor(path, "point_mass", edited)
+    load_actor(path, "point_mass", edited, allow_task_mismatch=True)
+    unrecorded = save_actor(tmp_path / "old.pt", make_actor(), "point_mass", {})
+    with pytest.raises(ValueError, match="records no task parameters"):
+        load_actor(unrecorded, "point_mass", edited)
+
+
+def test_the_committed_priors_match_the_app_task_configs():
+    from hydra.utils import instantiate
+
+    with initialize_config_module(config_module="torch_proxpi.conf", version_base=None):
+        for name in ("nav2d", "reach2d"):
+            task = instantiate(compose(config_name="config", overrides=[f"task={name}"]).task, _convert_="all")
+            load_sac_prior(task, horizon=2)
+            edited = instantiate(compose(config_name="config", overrides=[f"task={name}", "task.control_dt=0.2"]).task,
+                                 _convert_="all")
+            with pytest.raises(ValueError, match=r"control_dt: 0.0?5?1?.*\(trained\) vs 0.2 \(task\)"):
+                load_sac_prior(edited, horizon=2)
 
 
 def test_missing_checkpoint_error_names_the_training_command():
@@ -404,10 +433,9 @@ def test_gym_reward_follows_its_formula_and_episodes_truncate():
 def test_training_is_reproducible_and_exports_a_loadable_actor(tmp_path: Path):
     from torch_proxpi.priors.train_sac import train_actor
 
-    with initialize_config_module(config_module="torch_proxpi.conf.train_sac", version_base=None):
-        cfg = compose(config_name="train", overrides=[
+    with initialize_config_module(config_module="torch_proxpi.conf", version_base=None):
+        cfg = compose(config_name="train_sac", overrides=[
             "total_timesteps=150", "sac.learning_starts=50", "sac.batch_size=32", "sac.net_arch=[8,8]",
-            "task.episode_steps=20",
         ])
     first, wall_s = train_actor(PointMassTask(), cfg)
     second, _ = train_actor(PointMassTask(), cfg)

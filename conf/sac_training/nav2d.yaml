@@ -1,8 +1,5 @@
-name: nav2d
-env:
-  _target_: torch_proxpi.tasks.nav2d.Nav2DTask
+# SAC training of the nav2d prior; the plant and its ID world are conf/task/nav2d.yaml, as in the app.
 total_timesteps: 30000
-episode_steps: 100
 reward:
   progress: 10.0
   distance: 0.1

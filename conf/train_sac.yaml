@@ -1,10 +1,13 @@
 # python -m torch_proxpi.priors.train_sac task=nav2d   (or task=reach2d)
+# The plant and its in-distribution world are the app's own task config (conf/task/<task>.yaml);
+# the checkpoint records the task parameters it was trained on, and the app refuses it on others.
 defaults:
   - task: nav2d
+  - sac_training: ${task}
   - _self_
 
 seed: 0
-total_timesteps: ${task.total_timesteps}
+total_timesteps: ${sac_training.total_timesteps}
 # One thread: SB3 SAC with [64,64] networks is ~5x slower with 2 threads on the 2-core machine.
 torch_threads: 1
 # Training episodes use seeds from here on (SEED_STRIDE apart per training seed), disjoint from evaluation seeds 0..N.
@@ -24,8 +27,8 @@ sac:
   train_freq: 1
   gradient_steps: 1
   ent_coef: auto
-  # a task may set its own (task/<name>.yaml target_entropy); auto: -action_dim
-  target_entropy: ${oc.select:task.target_entropy,auto}
+  # a task may set its own (sac_training/<task>.yaml target_entropy); auto: -action_dim
+  target_entropy: ${oc.select:sac_training.target_entropy,auto}
 
 eval:
   first_seed: 0
@@ -33,4 +36,4 @@ eval:
 
 hydra:
   run:
-    dir: outputs/train_sac/${task.name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: outputs/train_sac/${hydra:runtime.choices.task}/${now:%Y-%m-%d_%H-%M-%S}

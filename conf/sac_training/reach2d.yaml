@@ -1,8 +1,5 @@
-name: reach2d
-env:
-  _target_: torch_proxpi.tasks.reach2d.Reach2DTask
+# SAC training of the reach2d prior; the plant and its ID world are conf/task/reach2d.yaml, as in the app.
 total_timesteps: 60000
-episode_steps: 100
 reward:
   progress: 10.0
   distance: 1.0
