@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
+import secrets
 from pathlib import Path
 from typing import Any, Optional
 
@@ -18,9 +18,14 @@ REQUIRED_KEYS = ("task", "ood", "scheme", "prior", "seeds", "K", "T", "sigma_sca
 
 
 def _atomic_write(path: Path, write) -> None:
-    """Write through a temp file in the same folder, then rename: a reader never sees half a file."""
+    """Write through a temp file in the same folder, then rename: a reader never sees half a file.
+
+    The temp file is created with mode 0666 less the umask, as open() would create ``path`` itself
+    (mkstemp's 0600 would survive the rename and lock colleagues sharing a results folder out).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    temporary = path.parent / f".{path.name}.{secrets.token_hex(8)}.tmp"
+    handle = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
     try:
         with os.fdopen(handle, "wb") as stream:
             write(stream)

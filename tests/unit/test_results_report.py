@@ -1,10 +1,13 @@
 """Results files are atomic and strict; the report's tables follow the paper's bold rule."""
 import json
+import os
+import stat
 
+import numpy as np
 import pytest
 
 from torch_proxpi import report
-from torch_proxpi.results import REQUIRED_KEYS, read_results, write_results
+from torch_proxpi.results import REQUIRED_KEYS, read_results, write_diagnostics, write_results
 
 
 def record(task="nav2d", ood=True, scheme="proxpi", progress=(1.0, 0.98)):
@@ -18,6 +21,18 @@ def test_write_then_read_round_trip(tmp_path):
     write_results(tmp_path, record())
     assert read_results(tmp_path / "results.json")["scheme"] == "proxpi"
     assert [p.name for p in tmp_path.iterdir()] == ["results.json"]  # no temp file left behind
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o002, 0o664)])
+def test_results_and_diagnostics_honour_the_umask(tmp_path, umask, mode):
+    previous = os.umask(umask)
+    try:
+        written = [write_results(tmp_path, record()), write_diagnostics(tmp_path, {"progress": np.ones(2)})]
+        written.append(write_results(tmp_path, record()))  # replacing a file gives the same mode
+    finally:
+        os.umask(previous)
+    assert [stat.S_IMODE(path.stat().st_mode) for path in written] == [mode] * 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["diagnostics.npz", "results.json"]
 
 
 @pytest.mark.parametrize("text", ["", '{"task": "nav2d"', json.dumps({"task": "nav2d"})])
