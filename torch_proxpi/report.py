@@ -4,140 +4,79 @@ Reads every valid ``results.json`` under the given folders (never a partial one:
 written atomically and checked on read) and writes, into ``--out`` (default: the first DIR),
 report.md listing every figure with the numbers behind it, and:
 - for runs at fixed settings: tables.md, tables.tex, trajectories_<task>_<split>.png, and the
-  common-cost ESS bars (Fig. 8) when there are OOD runs;
-- for sweeps (runs that differ in rho, K, sigma_scale or alpha): sweep_<key>.png/.pdf.
+  common-cost ESS bars (Fig. 8) when there are OOD runs with a comparable ESS;
+- for sweeps (runs of one task, split and scheme that differ in rho, K, T, sigma_scale, lam or alpha):
+  sweep_<key>.png/.pdf per swept key, one curve per combination of the other varying settings,
+  and one table with a column per varying setting.
 """
 from __future__ import annotations
 
 import argparse
 import sys
-from collections import defaultdict
 from pathlib import Path
 
-import numpy as np
-
-from torch_proxpi.figures import ess_bars, pyplot, save_figure, sweep_figure, swept_parameters
-from torch_proxpi.results import DIAGNOSTICS_NAME, RESULTS_NAME, read_results
-
-SCHEME_ORDER = ["vanilla", "warmstart", "mixture", "mixture_elite", "blend", "gpc_cem", "residual_mppi", "proxpi"]
-SCHEME_LABEL = {"vanilla": "Vanilla MPPI", "warmstart": "Warm-start", "mixture": "Mixture",
-                "mixture_elite": "Mixture-Elite", "blend": "Blend", "gpc_cem": "GPC-CEM",
-                "residual_mppi": "Residual-MPPI", "proxpi": "ProxPI"}
-TASK_LABEL = {"nav2d": "2D navigation", "reach2d": "2D reaching", "fr3_obstacle": "FR3 obstacle",
-              "go2_rear": "Go2 rear-up", "g1_squat": "G1 squat"}
-BOLD_WITHIN = 0.01  # the paper's rule: bold the best and every scheme within 0.01 of it
+from torch_proxpi.figures import ess_bars, sweep_figure, trajectory_figure
+from torch_proxpi.report_data import (Cells, Run, by_cell, collect, ess_selection, sweep_axes, sweep_rows, sweep_series,
+                                      varying_settings)
+from torch_proxpi.report_names import scheme_label, task_label
+from torch_proxpi.report_tables import progress_tables, sweep_table
+from torch_proxpi.results import RESULTS_NAME
 
 
-def collect(directories: list[Path]) -> list[tuple[Path, dict]]:
-    """(run folder, record) of every valid results file under ``directories``."""
-    runs = []
-    for directory in directories:
-        for path in sorted(Path(directory).rglob(RESULTS_NAME)):
-            record = read_results(path)
-            if record is None:
-                print(f"warning: skipping {path}: not a complete results file", file=sys.stderr)
-            else:
-                runs.append((path.parent, record))
-    return runs
+def superseded_note(count: int, varying: list[str]) -> list[str]:
+    if not count:
+        return []
+    differ = f" (runs here differ in {', '.join(varying)})" if varying else ""
+    return [f"Note: {count} older run(s) left out: a newer run of the same task, split, scheme and "
+            f"varying settings is shown{differ}.", ""]
 
 
-def by_cell(runs: list[tuple[Path, dict]]) -> dict[tuple[str, bool], dict[str, tuple[Path, dict]]]:
-    """{(task, ood): {scheme: (folder, record)}}; of repeated cells the newest file wins."""
-    cells: dict = defaultdict(dict)
-    for folder, record in sorted(runs, key=lambda run: (run[0] / RESULTS_NAME).stat().st_mtime):
-        cells[(record["task"], record["ood"])][record["scheme"]] = (folder, record)
-    return cells
+def sweep_report(runs: list[Run], varying: list[str], out: Path) -> list[str]:
+    """Figures and table of a sweep; returns report.md's lines."""
+    axes = sweep_axes(varying)
+    rows, superseded = sweep_rows(runs, varying)
+    lines = [f"## Sweep over {', '.join(axes)}", ""]
+    for axis in axes:
+        path = sweep_figure(sweep_series(rows, axis, varying), axis, out)
+        others = [key for key in varying if key != axis]
+        per = f", one curve per scheme and {', '.join(others)}" if others else ", one curve per scheme"
+        lines.append(f"- `{path.name}` (and .pdf): progress vs {axis}{per}")
+    return lines + ["", sweep_table(rows, varying), ""] + superseded_note(superseded, varying)
 
 
-def bold_set(means: dict[str, float]) -> set[str]:
-    best = max(means.values())
-    return {scheme for scheme, mean in means.items() if mean >= best - BOLD_WITHIN}
+def ess_lines(cells: Cells, out: Path) -> list[str]:
+    """Fig. 8 and its numbers, or why it is not drawn; schemes with an ESS that is n/a are named."""
+    bars, left_out = ess_selection(cells)
+    lines = []
+    if bars:
+        path = ess_bars(bars, out)
+        numbers = "; ".join(f"{task}: " + ", ".join(f"{s} {q[1]:.3f} [{q[0]:.3f}, {q[2]:.3f}]"
+                                                     for s, (q, _) in by_scheme.items())
+                            for task, by_scheme in bars.items())
+        lines.append(f"- `{path.name}` (and .pdf): ESS/K [q25, median, q75] under the task cost at a common "
+                     f"temperature: {numbers}")
+    else:
+        lines.append("- Fig. 8 (common-cost ESS) not drawn: no OOD run records a comparable ESS")
+    if left_out:
+        names = ", ".join(f"{scheme_label(s)} ({task_label(t)})" for t, s in left_out)
+        lines.append(f"- left out of Fig. 8, their recorded ESS being n/a (not softmax weights) or absent: {names}")
+    return lines
 
 
-def tables(cells) -> tuple[str, str]:
-    """Markdown and LaTeX: one table per split, rows = tasks, columns = schemes, mean +- std."""
-    markdown, latex = [], []
-    for ood in (False, True):
-        rows = sorted(task for task, split in cells if split == ood)
-        if not rows:
-            continue
-        schemes = [s for s in SCHEME_ORDER if any(s in cells[(task, ood)] for task in rows)]
-        title = "Out-of-distribution" if ood else "In-distribution"
-        markdown += [f"### {title} task progress (mean ± std)", "",
-                     "| Task | " + " | ".join(SCHEME_LABEL[s] for s in schemes) + " |",
-                     "|---" * (len(schemes) + 1) + "|"]
-        latex += [f"% {title} task progress (mean +- std); bold: best and within {BOLD_WITHIN}",
-                  r"\begin{tabular}{l" + "c" * len(schemes) + "}", r"\toprule",
-                  "Task & " + " & ".join(SCHEME_LABEL[s] for s in schemes) + r" \\", r"\midrule"]
-        for task in rows:
-            cell = cells[(task, ood)]
-            means = {s: cell[s][1]["progress_mean"] for s in schemes if s in cell}
-            bold = bold_set(means)
-            md_cells, tex_cells = [], []
-            for s in schemes:
-                if s not in cell:
-                    md_cells.append("—")
-                    tex_cells.append("---")
-                    continue
-                mean, std = cell[s][1]["progress_mean"], cell[s][1]["progress_std"]
-                md, tex = f"{mean:.3f} ± {std:.3f}", f"{mean:.3f}{{\\pm}}{std:.3f}"
-                md_cells.append(f"**{md}**" if s in bold else md)
-                tex_cells.append(f"$\\mathbf{{{tex}}}$" if s in bold else f"${tex}$")
-            label = TASK_LABEL.get(task, task)
-            markdown.append(f"| {label} | " + " | ".join(md_cells) + " |")
-            latex.append(f"{label} & " + " & ".join(tex_cells) + r" \\")
-        markdown.append("")
-        latex += [r"\bottomrule", r"\end{tabular}", ""]
-    return "\n".join(markdown), "\n".join(latex)
-
-
-def trajectory_figure(task: str, ood: bool, cell: dict[str, tuple[Path, dict]], out: Path, seed_index: int = 0):
-    """Executed path of one seed per scheme, with its obstacles and goal (Fig. 2, first two columns)."""
-    plt = pyplot()
-    schemes = [s for s in SCHEME_ORDER if s in cell and (cell[s][0] / DIAGNOSTICS_NAME).exists()]
-    if not schemes:
-        return None
-    columns = min(4, len(schemes))
-    rows = -(-len(schemes) // columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(2.8 * columns, 2.9 * rows), squeeze=False)
-    for ax in axes.flat[len(schemes):]:
-        ax.set_visible(False)
-    for ax, scheme in zip(axes.flat, schemes):
-        folder, record = cell[scheme]
-        with np.load(folder / DIAGNOSTICS_NAME) as diagnostics:
-            path = diagnostics["positions"][seed_index]
-            goal = diagnostics["goal"][seed_index]
-            obstacles = diagnostics["obstacles"][seed_index]
-        for x, y, r in obstacles:
-            ax.add_patch(plt.Circle((x, y), r, color="0.45", alpha=0.8))
-        ax.plot(path[:, 0], path[:, 1], color="tab:orange", lw=2)
-        ax.plot(*path[0], "o", color="k", ms=4, label="start")
-        ax.plot(*goal, "*", color="tab:green", ms=10, label="goal")
-        score = record["progress"][seed_index]
-        ok = score > 0.5
-        ax.set_title(f"{SCHEME_LABEL[scheme]} {'✓' if ok else '✗'}\np = {score:.3f}", fontsize=9,
-                     color="k" if ok else "tab:red")
-        ax.set_aspect("equal")
-        ax.set_xlabel("x [m]", fontsize=8)
-        ax.set_ylabel("y [m]", fontsize=8)
-        ax.tick_params(labelsize=7)
-    axes[0][0].legend(fontsize=7, loc="best")
-    fig.suptitle(f"{TASK_LABEL.get(task, task)}, {'OOD' if ood else 'ID'}: executed trajectories (seed {seed_index})",
-                 fontsize=10)
-    fig.tight_layout()
-    return save_figure(fig, out / f"trajectories_{task}_{'ood' if ood else 'id'}.png")
-
-
-def sweep_table(key: str, data: dict) -> str:
-    """The numbers behind a sweep figure: progress, successes and ESS/K per value, Markdown."""
-    lines = [f"| task | scheme | {key} | progress | successes | ESS/K median [IQR] | reset fraction |", "|---" * 7 + "|"]
-    for task, by_scheme in data.items():
-        for scheme, points in by_scheme.items():
-            for value, mean, std, successes, seeds, q25, med, q75, reset in points:
-                reset_text = "—" if reset is None else f"{reset:.2f}"
-                lines.append(f"| {task} | {scheme} | {value:g} | {mean:.3f} ± {std:.3f} | {successes}/{seeds} | "
-                             f"{med:.3f} [{q25:.3f}, {q75:.3f}] | {reset_text} |")
-    return "\n".join(lines)
+def fixed_setting_report(runs: list[Run], varying: list[str], out: Path) -> list[str]:
+    """Tables, trajectory figures and Fig. 8 of runs at fixed settings; returns report.md's lines."""
+    cells, superseded = by_cell(runs)
+    markdown, latex = progress_tables(cells)
+    (out / "tables.md").write_text(markdown)
+    (out / "tables.tex").write_text(latex)
+    lines = [progress_tables(cells, successes=True)[0]] + superseded_note(superseded, varying) + ["## Figures", ""]
+    for (task, ood), cell in sorted(cells.items()):
+        figure = trajectory_figure(task, ood, cell, out)
+        if figure is not None:
+            lines.append(f"- `{figure.name}` (and .pdf): executed trajectories per scheme, seed 0")
+    if any(ood for _, ood in cells):
+        lines += ess_lines(cells, out)
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -155,29 +94,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = args.out or args.dirs[0]
     out.mkdir(parents=True, exist_ok=True)
-    records = [record for _, record in runs]
-    swept = swept_parameters(records)
+    varying = varying_settings([run.record for run in runs])
     summary = ["# torch-proxpi report", "", f"{len(runs)} runs from {', '.join(map(str, args.dirs))}", ""]
-    if swept:
-        for key in swept:
-            path, data = sweep_figure(records, key, out, SCHEME_LABEL)
-            summary += [f"## `{path.name}` (and .pdf): progress vs {key}", "", sweep_table(key, data), ""]
+    if sweep_axes(varying):
+        summary += sweep_report(runs, varying, out)
     else:
-        cells = by_cell(runs)
-        markdown, latex = tables(cells)
-        (out / "tables.md").write_text(markdown)
-        (out / "tables.tex").write_text(latex)
-        summary += [markdown, "## Figures", ""]
-        for (task, ood), cell in sorted(cells.items()):
-            figure = trajectory_figure(task, ood, cell, out)
-            if figure is not None:
-                summary.append(f"- `{figure.name}` (and .pdf): executed trajectories per scheme, seed 0")
-        if any(r["ood"] for r in records):
-            path, numbers = ess_bars(records, out, SCHEME_LABEL, SCHEME_ORDER)
-            summary.append(f"- `{path.name}` (and .pdf): ESS/K [q25, median, q75] under the task cost at a "
-                           f"common temperature: " + "; ".join(
-                               f"{task}: " + ", ".join(f"{s} {q[1]:.3f} [{q[0]:.3f}, {q[2]:.3f}]" for s, q in n.items())
-                               for task, n in numbers.items()))
+        summary += fixed_setting_report(runs, varying, out)
     text = "\n".join(summary) + "\n"
     (out / "report.md").write_text(text)
     print(text)

@@ -7,13 +7,17 @@ import numpy as np
 import pytest
 
 from torch_proxpi import report
+from torch_proxpi.report_data import SweepPoint, by_cell, collect
+from torch_proxpi.report_tables import bold_set, progress_tables
 from torch_proxpi.results import REQUIRED_KEYS, read_results, write_diagnostics, write_results
 
 
-def record(task="nav2d", ood=True, scheme="proxpi", progress=(1.0, 0.98)):
+def record(task="nav2d", ood=True, scheme="proxpi", progress=(1.0, 0.98), **settings):
+    """A complete results record (what the report reads); unset keys are None, ``settings`` override."""
     base = {key: None for key in REQUIRED_KEYS}
     base.update(task=task, ood=ood, scheme=scheme, seeds=len(progress), progress=list(progress),
-                progress_mean=sum(progress) / len(progress), progress_std=0.01, K=64, T=20)
+                progress_mean=sum(progress) / len(progress), progress_std=0.01, K=64, T=20, collisions=0)
+    base.update(settings)
     return base
 
 
@@ -57,16 +61,17 @@ def test_inf_and_nan_become_null_in_json(tmp_path):
 
 
 def test_bold_marks_the_best_and_everything_within_001():
-    assert report.bold_set({"a": 0.997, "b": 0.989, "c": 0.986, "d": 0.0}) == {"a", "b"}
+    assert bold_set({"a": 0.997, "b": 0.989, "c": 0.986, "d": 0.0}) == {"a", "b"}
 
 
 def test_tables_have_one_row_per_task_and_bold_cells(tmp_path):
     for i, (task, scheme, progress) in enumerate([("nav2d", "vanilla", (0.99, 1.0)), ("nav2d", "warmstart", (0.0, 0.0)),
                                                   ("reach2d", "proxpi", (0.98, 0.98))]):
         write_results(tmp_path / str(i), record(task=task, scheme=scheme, progress=progress))
-    cells = report.by_cell(report.collect([tmp_path]))
-    markdown, latex = report.tables(cells)
-    assert "| 2D navigation | **0.995 ± 0.010** | 0.000 ± 0.010 | — |" in markdown
+    cells, superseded = by_cell(collect([tmp_path]))
+    markdown, latex = progress_tables(cells)
+    assert superseded == 0
+    assert "| 2D navigation | **0.995 ± 0.010** | 0.000 ± 0.010 | n/a |" in markdown
     assert r"$\mathbf{0.995{\pm}0.010}$" in latex and "2D reaching" in latex
 
 
@@ -77,7 +82,9 @@ def test_report_cli_errors_on_an_empty_folder(tmp_path, capsys):
 
 def sweep_record(scheme, rho, progress):
     r = record(scheme=scheme, progress=progress)
-    r.update(rho=rho, ess_over_k_quartiles=[0.1, 0.2, 0.3], task_ess_over_k_quartiles=[0.05, 0.1, 0.2],
+    comparable = scheme != "gpc_cem"  # GPC-CEM's elites form no softmax weights: its ESS is recorded as n/a
+    r.update(rho=rho, ess_over_k_median=0.2 if comparable else None, ess_over_k_quartiles=[0.1, 0.2, 0.3],
+             task_ess_over_k_quartiles=[0.05, 0.1, 0.2],
              reset_fraction=0.9 if scheme == "warmstart" else 0.5)
     return r
 
@@ -85,9 +92,12 @@ def sweep_record(scheme, rho, progress):
 def test_transition_range_spans_last_full_success_to_first_total_failure():
     from torch_proxpi.figures import transition_range
 
-    points = [(0.0, 1, 0, 2, 2), (0.1, 1, 0, 2, 2), (0.2, 0.5, 0, 1, 2), (0.3, 0, 0, 0, 2), (0.4, 0, 0, 0, 2)]
+    def point(rho, successes):
+        return SweepPoint(rho, successes / 2, 0.0, successes, 2, 64, None, None)
+
+    points = [point(0.0, 2), point(0.1, 2), point(0.2, 1), point(0.3, 0), point(0.4, 0)]
     assert transition_range(points) == (0.1, 0.3)
-    assert transition_range([(0.0, 1, 0, 2, 2)]) is None
+    assert transition_range([point(0.0, 2)]) is None
 
 
 def test_a_sweep_report_draws_the_figure_and_lists_its_numbers(tmp_path):
@@ -97,8 +107,8 @@ def test_a_sweep_report_draws_the_figure_and_lists_its_numbers(tmp_path):
     assert report.main([str(tmp_path)]) == 0
     assert (tmp_path / "sweep_rho.png").stat().st_size > 10_000 and (tmp_path / "sweep_rho.pdf").exists()
     summary = (tmp_path / "report.md").read_text()
-    assert "| nav2d | warmstart | 1 | 0.000 ± 0.010 | 0/2 |" in summary
-    assert "| nav2d | proxpi | 0.5 | 0.985 ± 0.010 | 2/2 | 0.200 [0.100, 0.300] | 0.50 |" in summary
+    assert "| nav2d | OOD | warmstart | 1 | 0.000 ± 0.010 | 0/2 |" in summary
+    assert "| nav2d | OOD | proxpi | 0.5 | 0.985 ± 0.010 | 2/2 | 0/2 | 0.200 [0.100, 0.300] | 0.50 |" in summary
 
 
 def test_fixed_setting_report_has_tables_and_common_cost_ess_bars(tmp_path):
@@ -107,4 +117,7 @@ def test_fixed_setting_report_has_tables_and_common_cost_ess_bars(tmp_path):
     assert report.main([str(tmp_path)]) == 0
     assert (tmp_path / "tables.md").exists() and (tmp_path / "ess_common_cost.png").exists()
     summary = (tmp_path / "report.md").read_text()
-    assert "ess_common_cost.png" in summary and "gpc_cem" not in summary.split("ess_common_cost.png")[1]
+    figure_line = next(line for line in summary.splitlines() if "ess_common_cost.png" in line)
+    assert "proxpi 0.100 [0.050, 0.200]" in figure_line and "gpc_cem" not in figure_line
+    assert "left out of Fig. 8, their recorded ESS being n/a (not softmax weights) or absent: GPC-CEM (2D navigation)" \
+        in summary
