@@ -62,6 +62,15 @@ def mark_values(ax, values: list[float], log: bool) -> None:
     ax.xaxis.set_minor_locator(NullLocator())
 
 
+def plain_log_labels(axis) -> None:
+    """Ticks of a log axis at 1, 2 and 5 per decade, labelled 0.02 rather than 2x10^-2, none unlabelled between."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    axis.set_minor_formatter(NullFormatter())
+
+
 def hide_overlapping_tick_labels(fig, ax) -> None:
     """Blank every x tick label that would touch the one kept before it, left to right (call after layout)."""
     fig.canvas.draw()
@@ -135,6 +144,7 @@ def draw_sweep(series: SweepSeries, axis: str):
             for k in sorted({p.K for points in curves.values() for p in points}):
                 bottom.axhline(1.0 / k, color="k", ls=":", lw=1, label=f"1/K = {1 / k:.3f}")
             bottom.set(xlabel=label, ylabel=r"$\widehat{\mathrm{ESS}}/K$", yscale="log")
+            plain_log_labels(bottom.yaxis)
             mark_values(bottom, values, log)
             bottom.grid(alpha=0.3)
             bottom.legend(fontsize=7)
@@ -181,7 +191,8 @@ def draw_trajectories(task: str, ood: bool, cell: dict[str, Run], seed_index: in
         return None
     columns = min(4, len(schemes))
     rows = -(-len(schemes) // columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(2.9 * columns, 3.0 * rows + 0.5), squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=(max(2.9 * columns, 5.0), 3.0 * rows + 0.8), squeeze=False,
+                             layout="constrained")
     for ax in axes.flat[len(schemes):]:
         ax.set_visible(False)
     legend: dict = {}
@@ -195,14 +206,14 @@ def draw_trajectories(task: str, ood: bool, cell: dict[str, Run], seed_index: in
             step = int(diagnostics["collision_step"][seed_index]) if "collision_step" in diagnostics else -1
         for x, y, r in obstacles:
             ax.add_patch(plt.Circle((x, y), r, color="0.45", alpha=0.8))
-        ax.plot(path[:, 0], path[:, 1], color="tab:orange", lw=2, label="executed path")
+        ax.plot(path[:, 0], path[:, 1], color="tab:orange", lw=2, label="path")
         ax.plot(*path[0], "o", color="k", ms=4, label="start")
         ax.plot(*goal, "*", color="tab:green", ms=10, label="goal")
         if outline is not None:
             ax.plot(outline[:, 0], outline[:, 1], color="tab:red" if step >= 0 else "0.15", lw=1.3, marker="o", ms=2,
-                    label="robot at its collision" if step >= 0 else "robot at the end")
+                    label="robot at collision" if step >= 0 else "robot at the end")
         if 0 <= step < len(path):
-            ax.plot(*path[step], "x", color="tab:red", ms=7, mew=2, label="tracked point at the collision")
+            ax.plot(*path[step], "x", color="tab:red", ms=7, mew=2, label="tracked point at collision")
         score = run.record["progress"][seed_index]
         ok = score >= SUCCESS_PROGRESS
         verdict = f"p = {score:.3f}" + (f", collision at step {step}" if step >= 0 else "")
@@ -213,10 +224,10 @@ def draw_trajectories(task: str, ood: bool, cell: dict[str, Run], seed_index: in
         ax.set_ylabel("y [m]", fontsize=8)
         ax.tick_params(labelsize=7)
         legend.update(zip(*reversed(ax.get_legend_handles_labels())))
-    fig.legend(list(legend.values()), list(legend), loc="lower center", ncol=min(5, len(legend)), fontsize=7)
+    fig.legend(list(legend.values()), list(legend), loc="outside lower center", ncol=min(len(legend), columns + 2),
+               fontsize=7)
     fig.suptitle(f"{task_label(task)}, {split_label(ood)}: executed trajectories (seed {seed_index}; "
                  f"✓: progress ≥ {SUCCESS_PROGRESS:g})", fontsize=10)
-    fig.tight_layout(rect=(0, 0.5 / (3.0 * rows + 0.5), 1, 1))
     return fig
 
 

@@ -128,3 +128,21 @@ def test_settings_beside_the_axis_tell_curves_apart(tmp_path):
 
 def test_every_sweep_axis_has_an_axis_label():
     assert set(AXES) == set(SWEEP_AXES)
+
+
+def test_a_rho_sweep_adds_an_ess_row_with_plain_labels_and_the_floor(tmp_path):
+    for i, (rho, ess) in enumerate(((0.0, 0.2), (0.5, 0.05), (1.0, 0.02))):
+        write_results(tmp_path / str(i), record(rho=rho, ess_over_k_median=ess,
+                                                ess_over_k_quartiles=[ess / 2, ess, ess * 1.5]))
+    rows, _ = sweep_rows(collect([tmp_path]), ["rho"])
+    fig = draw_sweep(sweep_series(rows, "rho", ["rho"]), "rho")
+    try:
+        fig.canvas.draw()
+        ess_axis = fig.axes[1]
+        assert ess_axis.get_yscale() == "log"
+        assert [line.get_ydata()[0] for line in ess_axis.get_lines() if line.get_label().startswith("1/K")] == [1 / 64]
+        labels = [label.get_text() for label in ess_axis.get_yticklabels() if label.get_text()]
+        assert {"0.01", "0.02", "0.05", "0.1", "0.2"} <= set(labels)
+        assert not any("10^" in text or "e-" in text for text in labels)
+    finally:
+        pyplot().close(fig)

@@ -32,11 +32,11 @@ def test_a_collided_run_shows_its_footprint_and_the_collision_point(tmp_path):
     try:
         ax = fig.axes[0]
         lines = {line.get_label(): line for line in ax.get_lines()}
-        robot = lines["robot at its collision"]
+        robot = lines["robot at collision"]
         expected = footprint_outline([[0.4, 0.0, 0.0]], (0.73, 0.61))[0]
         np.testing.assert_allclose(np.column_stack(robot.get_data()), expected)
         assert robot.get_color() == "tab:red"
-        np.testing.assert_allclose(np.ravel(lines["tracked point at the collision"].get_data()), PATH[4])
+        np.testing.assert_allclose(np.ravel(lines["tracked point at collision"].get_data()), PATH[4])
         assert "✗" in ax.get_title() and "collision at step 4" in ax.get_title()
     finally:
         pyplot().close(fig)
@@ -51,7 +51,7 @@ def test_a_run_that_stopped_short_shows_the_robot_at_the_end(tmp_path):
     try:
         ax = fig.axes[0]
         labels = [line.get_label() for line in ax.get_lines()]
-        assert "robot at the end" in labels and "tracked point at the collision" not in labels
+        assert "robot at the end" in labels and "tracked point at collision" not in labels
         assert ax.get_title().startswith("Vanilla MPPI ✗\np = 0.850") and "collision" not in ax.get_title()
     finally:
         pyplot().close(fig)
