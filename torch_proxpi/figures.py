@@ -50,14 +50,14 @@ def mark_values(ax, values: list[float], log: bool) -> None:
     A log axis over values that include 0 or less becomes symmetric-log, linear below the smallest
     positive value, so alpha = 0 (vanilla) still has a place.
     """
+    from matplotlib.ticker import NullLocator
+
     if log:
         positive = [v for v in values if v > 0]
         if len(positive) == len(values):
             ax.set_xscale("log")
         elif positive:
             ax.set_xscale("symlog", linthresh=min(positive))
-    from matplotlib.ticker import NullLocator
-
     ax.set_xticks(values, [value_text(v) for v in values])
     ax.xaxis.set_minor_locator(NullLocator())
 
