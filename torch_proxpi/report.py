@@ -16,19 +16,25 @@ import sys
 from pathlib import Path
 
 from torch_proxpi.figures import ess_bars, sweep_figure, trajectory_figure
-from torch_proxpi.report_data import (Cells, Run, by_cell, collect, ess_selection, sweep_axes, sweep_rows, sweep_series,
-                                      varying_settings)
+from torch_proxpi.report_data import (Cells, Run, Superseded, by_cell, collect, ess_selection, other_configuration,
+                                      sweep_axes, sweep_rows, sweep_series, varying_settings)
 from torch_proxpi.report_names import scheme_label, task_label
 from torch_proxpi.report_tables import progress_tables, sweep_table
 from torch_proxpi.results import RESULTS_NAME
 
 
-def superseded_note(count: int, varying: list[str]) -> list[str]:
-    if not count:
+def superseded_note(superseded: Superseded, varying: list[str]) -> list[str]:
+    """Says how many runs a newer one hid, and warns when some of them had another configuration."""
+    if not superseded:
         return []
     differ = f" (runs here differ in {', '.join(varying)})" if varying else ""
-    return [f"Note: {count} older run(s) left out: a newer run of the same task, split, scheme and "
-            f"varying settings is shown{differ}.", ""]
+    lines = [f"Note: {len(superseded)} older run(s) left out: a newer run of the same task, split, scheme and "
+             f"varying settings is shown{differ}."]
+    other = other_configuration(superseded)
+    if other:
+        lines.append(f"Warning: {len(other)} of them had another configuration (config_sha256) than the run shown, "
+                     f"e.g. {other[0].folder}: report such runs from separate folders.")
+    return [" ".join(lines), ""]
 
 
 def sweep_report(runs: list[Run], varying: list[str], out: Path) -> list[str]:

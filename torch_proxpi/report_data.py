@@ -3,7 +3,7 @@
 A run's *group* is its (task, split, scheme). Within a group, runs differ in their *settings*
 (SETTING_KEYS); a setting that takes several values within some group is *varying*, and a varying
 setting that a figure can put on its x axis (SWEEP_AXES) makes the folder a sweep. Of runs that
-agree on every varying setting, the newest file wins and the others are counted as superseded.
+agree on every varying setting, the newest file wins and the others are reported as superseded.
 """
 from __future__ import annotations
 
@@ -42,6 +42,7 @@ class SweepPoint(NamedTuple):
 
 
 Cells = dict[tuple[str, bool], dict[str, Run]]  # {(task, ood): {scheme: run}}
+Superseded = list[tuple[Run, Run]]  # (an older run left out, the newer run shown in its place)
 SweepSeries = dict[tuple[str, bool], dict[tuple[str, Setting], list[SweepPoint]]]  # {(task, ood): {curve: points}}
 
 
@@ -85,18 +86,29 @@ def setting_of(record: dict, keys: list[str]) -> Setting:
     return tuple((key, record.get(key)) for key in keys if record.get(key) is not None)
 
 
-def latest(runs: list[Run], identity: Callable[[dict], Hashable]) -> tuple[list[Run], int]:
-    """The newest run of each identity (``runs`` oldest first), and how many older ones it superseded."""
+def latest(runs: list[Run], identity: Callable[[dict], Hashable]) -> tuple[list[Run], Superseded]:
+    """The newest run of each identity (``runs`` oldest first), and the older runs it superseded."""
     newest = {identity(run.record): run for run in runs}
-    return list(newest.values()), len(runs) - len(newest)
+    kept = {id(run) for run in newest.values()}
+    return list(newest.values()), [(run, newest[identity(run.record)]) for run in runs if id(run) not in kept]
+
+
+def other_configuration(superseded: Superseded) -> list[Run]:
+    """The superseded runs whose resolved config differs from the run shown (both record its hash):
+    a setting outside SETTING_KEYS (episode length, noise, a cost weight) told them apart."""
+    def differ(old: Run, new: Run) -> bool:
+        hashes = old.record.get("config_sha256"), new.record.get("config_sha256")
+        return None not in hashes and hashes[0] != hashes[1]
+
+    return [old for old, new in superseded if differ(old, new)]
 
 
 def _none_first(value) -> tuple:
     return (value is not None, value if value is not None else 0)
 
 
-def sweep_rows(runs: list[Run], varying: list[str]) -> tuple[list[Run], int]:
-    """One run per group and combination of the varying settings, sorted; and the superseded count."""
+def sweep_rows(runs: list[Run], varying: list[str]) -> tuple[list[Run], Superseded]:
+    """One run per group and combination of the varying settings, sorted; and the runs superseded."""
     kept, superseded = latest(runs, lambda r: (group_of(r), tuple(r.get(key) for key in varying)))
 
     def order(run: Run):
@@ -132,8 +144,8 @@ def sweep_series(rows: list[Run], axis: str, varying: list[str]) -> SweepSeries:
             for panel, curves in sorted(panels.items())}
 
 
-def by_cell(runs: list[Run]) -> tuple[Cells, int]:
-    """{(task, ood): {scheme: run}} of the newest run per group, and how many older runs it superseded."""
+def by_cell(runs: list[Run]) -> tuple[Cells, Superseded]:
+    """{(task, ood): {scheme: run}} of the newest run per group, and the older runs it superseded."""
     kept, superseded = latest(runs, group_of)
     cells: dict = defaultdict(dict)
     for run in kept:

@@ -32,7 +32,7 @@ def test_a_two_key_sweep_gives_one_curve_per_value_of_the_other_key(tmp_path):
     varying = varying_settings([run.record for run in runs])
     assert varying == ["K", "alpha"]
     rows, superseded = sweep_rows(runs, varying)
-    assert superseded == 0 and len(rows) == 6
+    assert superseded == [] and len(rows) == 6
     series = sweep_series(rows, "alpha", varying)
     curves = series[("nav2d", True)]
     assert list(curves) == [("proxpi", (("K", 16),)), ("proxpi", (("K", 64),))]
@@ -101,17 +101,25 @@ def test_the_sweep_report_has_a_figure_per_key_and_a_column_per_key(tmp_path):
     assert "- `sweep_alpha.png` (and .pdf): progress vs alpha, one curve per scheme and K" in summary
 
 
-def test_a_rerun_of_one_setting_supersedes_the_older_and_says_so(tmp_path):
+@pytest.mark.parametrize("config_sha256", [None, "1" * 64, "2" * 64])
+def test_a_rerun_of_one_setting_supersedes_the_older_and_says_so(tmp_path, config_sha256):
     two_key_sweep(tmp_path)
+    older = tmp_path / "older"
+    write_results(older, record(alpha=2.0, K=16, seed=0, ess_over_k_median=0.2, config_sha256="1" * 64))
     newer = tmp_path / "rerun"
-    write_results(newer, record(alpha=2.0, K=16, progress=(0.0, 0.0), seed=0, ess_over_k_median=0.2))
+    write_results(newer, record(alpha=2.0, K=16, progress=(0.0, 0.0), seed=0, ess_over_k_median=0.2,
+                                config_sha256=config_sha256))
+    os.utime(older / "results.json", (1.9e9, 1.9e9))
     os.utime(newer / "results.json", (2e9, 2e9))  # unmistakably the newest file
     runs = collect([tmp_path])
     rows, superseded = sweep_rows(runs, ["K", "alpha"])
-    assert superseded == 1 and len(rows) == 6
+    assert len(superseded) == 2 and len(rows) == 6 and all(new.folder == newer for _, new in superseded)
     assert [r.record["progress_mean"] for r in rows if (r.record["K"], r.record["alpha"]) == (16, 2.0)] == [0.0]
     assert report.main([str(tmp_path)]) == 0
-    assert "1 older run(s) left out" in (tmp_path / "report.md").read_text()
+    summary = (tmp_path / "report.md").read_text()
+    assert "2 older run(s) left out" in summary
+    # Only a rerun whose recorded config differs from the older one's is a hidden, different configuration.
+    assert ("1 of them had another configuration" in summary) == (config_sha256 == "2" * 64)
 
 
 def test_settings_beside_the_axis_tell_curves_apart(tmp_path):

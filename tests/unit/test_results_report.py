@@ -70,7 +70,7 @@ def test_tables_have_one_row_per_task_and_bold_cells(tmp_path):
         write_results(tmp_path / str(i), record(task=task, scheme=scheme, progress=progress))
     cells, superseded = by_cell(collect([tmp_path]))
     markdown, latex = progress_tables(cells)
-    assert superseded == 0
+    assert superseded == []
     assert "| 2D navigation | **0.995 ± 0.010** | 0.000 ± 0.010 | n/a |" in markdown
     assert r"$\mathbf{0.995{\pm}0.010}$" in latex and "2D reaching" in latex
 
