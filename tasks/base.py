@@ -198,6 +198,11 @@ class Task(ABC):
         """The torch-native twin of the plant (differentiable, any device), or None."""
         return None
 
+    def initial_nominal(self, state: Tensor, horizon: int) -> Optional[Tensor]:
+        """The nominal [B, horizon, nu] a closed-loop controller starts from at ``state`` [B, nx]; None:
+        zeros (right for torques and velocities, not for position targets, which should hold the start)."""
+        return None
+
     def observation(self, state: Tensor, scene: Scene) -> Tensor:
         """Policy input of the task's learned prior: state [B, nx] -> obs [B, n_obs]."""
         raise NotImplementedError(f"task {self.name!r} defines no policy observation")

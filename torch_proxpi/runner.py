@@ -124,7 +124,7 @@ def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior],
     """
     dtype, device = controller.sigma.dtype, controller.sigma.device
     state = env.reset().to(device, dtype)
-    controller.reset(env.batch_size, seeds=seeds)
+    controller.reset(env.batch_size, seeds=seeds, nominal=task.initial_nominal(state, controller.horizon))
     if prior is not None:
         prior.reset(env.batch_size, seeds)
     ess = []
