@@ -1,8 +1,8 @@
 # python -m torch_proxpi [task=nav2d] [task.ood=true] [scheme=proxpi] [seeds=50] ...
 defaults:
+  - prior: sac   # before task: a task config may override it with its own prior (fr3_obstacle: flow)
   - task: nav2d
   - scheme: proxpi
-  - prior: sac
   - controller: mppi
   - _self_
 
