@@ -1,4 +1,4 @@
-"""The flow prior alone in MuJoCo: each control step, query a plan and execute its first target.
+"""The flow prior alone on the FR3 plant: each control step, query a plan and execute its first target.
 
     python -m torch_proxpi.priors.flow_matching.evaluate --seeds 50 [--first-seed 1000] [--ood]
 
@@ -14,45 +14,22 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, load_flow
-from torch_proxpi.priors.flow_matching.model import PlanFlow, condition_features
-from torch_proxpi.priors.flow_matching.task_config import load_task_config
-from torch_proxpi.tasks.fr3.kinematics import fr3_chain
-from torch_proxpi.tasks.fr3.plant import FR3Plant
-from torch_proxpi.tasks.fr3.progress import fr3_progress
-from torch_proxpi.tasks.fr3.reach import ReachProfile
-from torch_proxpi.tasks.fr3.scenario import FR3Scenario, ProblemSampler
-from torch_proxpi.tasks.fr3.scene import scene_models
-from torch_proxpi.tasks.params import build_params
+from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT
+from torch_proxpi.priors.flow_matching.prior import FlowPrior, load_flow_prior
+from torch_proxpi.priors.flow_matching.task_config import fr3_task
+from torch_proxpi.tasks.fr3.task import FR3ObstacleTask
 
 
-def prior_alone(flow: PlanFlow, task_config: dict, seeds: list[int], ood: bool) -> dict:
-    scenario = build_params(FR3Scenario, task_config["scenario"], "fr3.scenario")
-    profile = build_params(ReachProfile, task_config["reach"], "fr3.reach")
-    dt, steps = task_config["control_dt"], task_config["episode_steps"]
-    problems = [ProblemSampler(scenario, fr3_chain(torch.float64), dt, profile).sample(s, ood) for s in seeds]
-    goal_position = np.stack([p.goal_position for p in problems])
-    goal_quat = np.stack([p.goal_quat for p in problems])
-    plant = FR3Plant(scene_models([p.obstacle for p in problems]), np.stack([p.start for p in problems]),
-                     goal_position, goal_quat, dt)
-    plant.reset()
-    generators = [torch.Generator().manual_seed(s) for s in seeds]
-    goal_position_t, goal_quat_t = torch.as_tensor(goal_position).float(), torch.as_tensor(goal_quat).float()
-    positions, quats = [], []
-    for _ in range(steps):
-        p, qt = plant.end_effector()
-        positions.append(p), quats.append(qt)
-        q, dq = (torch.as_tensor(a).float() for a in plant.joint_state())
-        noise = torch.stack([torch.randn(flow.horizon * flow.action_dim, generator=g) for g in generators])
-        with torch.no_grad():
-            plan = flow.sample(condition_features(q, dq, goal_position_t, goal_quat_t), q, noise)
-        plant.step(plan[:, 0].double().numpy())
-    p, qt = plant.end_effector()
-    positions.append(p), quats.append(qt)
-    collided = torch.from_numpy(plant.collided.copy())
-    progress = fr3_progress(torch.as_tensor(np.stack(positions, 1)), torch.as_tensor(np.stack(quats, 1)),
-                            torch.as_tensor(goal_position), torch.as_tensor(goal_quat), collided)
-    return {"progress": progress.tolist(), "collided": collided.tolist()}
+def prior_alone(task: FR3ObstacleTask, prior: FlowPrior, seeds: list[int], ood: bool) -> dict:
+    env = task.make_env(seeds, ood)
+    state = env.reset()
+    prior.reset(len(seeds), seeds)
+    with torch.no_grad():
+        for _ in range(task.episode_steps):
+            state = env.step(prior(state, env.scene)[:, 0])
+    trace = env.trace()
+    return {"progress": task.progress(trace, env.scene).tolist(), "collided": trace.collided.tolist(),
+            "collision_step": trace.collision_step.tolist()}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -64,11 +41,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
-    task_config = load_task_config()
-    flow, _ = load_flow(args.checkpoint, task_config)
+    task, _ = fr3_task()
+    prior = load_flow_prior(task, task.controller_defaults["T"], str(args.checkpoint))
     start = time.perf_counter()
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
-    result = prior_alone(flow.eval(), task_config, seeds, args.ood)
+    result = prior_alone(task, prior, seeds, args.ood)
     progress = np.array(result["progress"])
     print(f"{'OOD' if args.ood else 'ID'} seeds {seeds[0]}-{seeds[-1]}: progress {progress.mean():.3f} "
           f"+- {progress.std():.3f}, collisions {sum(result['collided'])}/{len(seeds)}, "

@@ -16,10 +16,10 @@ from pathlib import Path
 import torch
 from torch import Tensor
 
-from torch_proxpi.priors.flow_matching.checkpoint import (DEFAULT_CHECKPOINT, TRAINING_COMMAND, check_trained_on,
-                                                          save_flow)
+from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, TRAINING_COMMAND, save_flow
 from torch_proxpi.priors.flow_matching.model import PlanFlow, condition_features
-from torch_proxpi.priors.flow_matching.task_config import load_task_config
+from torch_proxpi.priors.flow_matching.task_config import fr3_task
+from torch_proxpi.priors.task_match import check_task_match
 
 
 class DemoWindows:
@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=Path("outputs/fr3_demos.pt"))
     parser.add_argument("--out", type=Path, default=DEFAULT_CHECKPOINT)
-    parser.add_argument("--horizon", type=int, default=20, help="T of the plans (Table I)")
+    parser.add_argument("--horizon", type=int, default=None, help="T of the plans (default: the task's, Table I)")
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--batch", type=int, default=512)
     parser.add_argument("--lr", type=float, default=2e-3)
@@ -88,9 +88,11 @@ def main(argv: list[str] | None = None) -> None:
         raise FileNotFoundError(f"--data {args.data} does not exist; generate it with: "
                                 f"python -m torch_proxpi.priors.flow_matching.demos --out {args.data}")
     data = torch.load(args.data, weights_only=True)
-    task_config = load_task_config()
-    check_trained_on(data["task_config"], task_config, args.data)
-    flow, wall_s = train(data, args.horizon, args.steps, args.batch, args.lr, args.hidden, args.layers, args.seed)
+    task, task_config = fr3_task()
+    check_task_match(str(args.data), data["task_parameters"], task.prior_parameters(),
+                     "python -m torch_proxpi.priors.flow_matching.demos", allow_mismatch=False)
+    horizon = args.horizon or task.controller_defaults["T"]
+    flow, wall_s = train(data, horizon, args.steps, args.batch, args.lr, args.hidden, args.layers, args.seed)
     metadata = {
         "command": TRAINING_COMMAND,
         "arguments": {k: str(v) for k, v in vars(args).items()},
@@ -98,7 +100,7 @@ def main(argv: list[str] | None = None) -> None:
         "demos": int(len(data["length"])), "demo_steps": int(data["length"].sum()),
         "demo_wall_s": float(data["wall_s"]), "train_wall_s": wall_s, "torch": str(torch.__version__),
     }
-    save_flow(args.out, flow, task_config, metadata)
+    save_flow(args.out, flow, task.prior_parameters(), task_config, metadata)
     print(f"wrote {args.out} ({args.out.stat().st_size / 1e3:.0f} kB) after {wall_s:.0f} s")
 
 

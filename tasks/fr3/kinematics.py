@@ -12,6 +12,7 @@ pytorch-kinematics 0.10 with mujoco 4 needs two work-arounds, both here and nowh
 from __future__ import annotations
 
 from contextlib import contextmanager
+from functools import lru_cache
 from pathlib import Path
 
 import mujoco
@@ -45,7 +46,15 @@ def mjcf_with_assets(spec: mujoco.MjSpec) -> tuple[str, dict[str, bytes]]:
 
 
 def fr3_chain(dtype: torch.dtype | None = None, device: torch.device | str = "cpu") -> pk.SerialChain:
-    """The FR3 from its base to the end-effector site, joints in the order of :data:`JOINTS`."""
+    """The FR3 from its base to the end-effector site, joints in the order of :data:`JOINTS`.
+
+    Built once per process, dtype and device (compiling the meshes takes seconds); treat it as read-only.
+    """
+    return _chain(dtype or torch.get_default_dtype(), str(device))
+
+
+@lru_cache(maxsize=None)
+def _chain(dtype: torch.dtype, device: str) -> pk.SerialChain:
     xml, assets = mjcf_with_assets(fr3_spec("fr3"))
     with _int_keyed_joint_types():
         chain = pk.build_chain_from_mjcf(xml, assets=assets)
@@ -53,7 +62,7 @@ def fr3_chain(dtype: torch.dtype | None = None, device: torch.device | str = "cp
     names = tuple(serial.get_joint_parameter_names())
     if names != JOINTS:
         raise RuntimeError(f"FR3 chain: expected joints {JOINTS}, got {names}")
-    return serial.to(dtype=dtype or torch.get_default_dtype(), device=device)
+    return serial.to(dtype=dtype, device=device)
 
 
 def end_effector_pose(chain: pk.SerialChain, q: Tensor) -> tuple[Tensor, Tensor]:

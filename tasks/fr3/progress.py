@@ -2,12 +2,10 @@
 initial values, each averaged over the final 25% of the episode, then the minimum clipped; 0 on collision."""
 from __future__ import annotations
 
-import math
-
 import torch
 from torch import Tensor
 
-FINAL_FRACTION = 0.25
+from torch_proxpi.tasks.metrics import clipped_min, error_reduction
 
 
 def rotation_error(quat: Tensor, goal_quat: Tensor) -> Tensor:
@@ -27,13 +25,6 @@ def fr3_progress(ee_pos: Tensor, ee_quat: Tensor, goal_pos: Tensor, goal_quat: T
     """[B] progress of episodes recorded from reset on: ee_pos [B, N + 1, 3], ee_quat [B, N + 1, 4]."""
     if ee_pos.dim() != 3 or ee_pos.shape[1] < 2:
         raise ValueError(f"ee_pos: expected [B, N + 1, 3] with N >= 1 steps, got {list(ee_pos.shape)}")
-    e_p, e_theta = pose_errors(ee_pos, ee_quat, goal_pos, goal_quat)
-    if not bool((e_p[:, 0] > 0).all() and (e_theta[:, 0] > 0).all()):
-        raise ValueError(f"initial pose errors: expected e_p^0 > 0 and e_theta^0 > 0 for every episode, got "
-                         f"{e_p[:, 0].tolist()} m and {e_theta[:, 0].tolist()} rad")
-    steps = e_p.shape[1] - 1
-    window = slice(1 + steps - math.ceil(FINAL_FRACTION * steps), None)
-    position = 1.0 - e_p[:, window].mean(1) / e_p[:, 0]
-    orientation = 1.0 - e_theta[:, window].mean(1) / e_theta[:, 0]
-    score = torch.minimum(position, orientation).clamp(0.0, 1.0)
-    return torch.where(collided.to(torch.bool), torch.zeros_like(score), score)
+    e_p, e_theta = pose_errors(ee_pos, ee_quat, goal_pos.to(ee_pos), goal_quat.to(ee_quat))
+    return clipped_min(error_reduction(e_p[:, 1:], e_p[:, 0], "e_p"),
+                       error_reduction(e_theta[:, 1:], e_theta[:, 0], "e_theta"), collided=collided)

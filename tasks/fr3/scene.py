@@ -2,15 +2,16 @@
 
 MuJoCo precomputes the bounding volumes of static world geoms at compile time, so an obstacle moved
 after compiling would keep its old box and detect no contacts: every seed's model is compiled with its
-obstacle in place (:func:`compile_scene`). The target marker is a visual-only mocap body, so one
-compiled model serves every target.
+obstacle in place (the generic MuJoCo task compiles one model per distinct obstacle). The target
+marker is a visual-only mocap body, so one compiled model serves every target.
 
-Sensors the planning cost reads, at each control-step boundary of a rollout:
+Sensors, in this order (the planning cost reads them at each control-step boundary of a rollout):
 
 * ``ee_pos`` [3], ``ee_quat`` [4]: pose of the end-effector site;
 * ``floor_contact`` [2]: (found, distance) of the arm's deepest contact with the floor;
-* ``obstacle_contact`` [2] (OOD only): the same with the obstacle, which reports contacts from
-  ``clearance`` away on (its ``gap``) without pushing back until they touch.
+* ``obstacle_distance`` [7] (OOD only): signed distance of each link's collision mesh to the sphere,
+  capped at ``clearance`` (a geom-to-geom distance sensor: cheap, where a body-level one would also
+  measure every visual mesh).
 """
 from __future__ import annotations
 
@@ -22,8 +23,9 @@ import numpy as np
 from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, LINKS, fr3_spec
 
 TARGET = "target"
-OBSTACLE = "obstacle"
+OBSTACLE = "obstacle"  # the generic plant counts contacts with geoms named so as collisions
 FLOOR = "floor"  # Menagerie's scene.xml names its ground plane so
+SENSORS = {"ee_pos": slice(0, 3), "ee_quat": slice(3, 7), "floor_contact": slice(7, 9), "obstacle_distance": slice(9, 16)}
 # contact sensor: report (found, dist) of the single contact of least distance
 _CONTACT_DATA_FOUND_DIST = 1 | 8
 _CONTACT_REDUCE_MINDIST = 1
@@ -41,27 +43,26 @@ class Sphere:
             raise ValueError(f"Sphere: expected a centre (x, y, z) and a radius > 0, got {self.centre} and {self.radius}")
 
 
-def compose_scene(obstacle: Sphere | None, timestep: float | None = None, clearance: float = 0.05) -> mujoco.MjSpec:
-    """FR3 + floor + target marker (+ obstacle), with the planning sensors; ``timestep`` None keeps Menagerie's."""
+def compose_scene(obstacle: Sphere | None, clearance: float) -> mujoco.MjSpec:
+    """FR3 + floor + target marker (+ obstacle) with the sensors above, at Menagerie's timestep."""
     spec = fr3_spec("scene")
-    if timestep is not None:
-        spec.option.timestep = timestep
     _add_target_marker(spec)
-    _add_contact_sensor(spec, "floor_contact", FLOOR)
-    if obstacle is not None:
-        body = spec.worldbody.add_body(name=OBSTACLE, pos=list(obstacle.centre))
-        body.add_geom(name=OBSTACLE, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[obstacle.radius, 0, 0],
-                      rgba=[0.85, 0.3, 0.25, 1.0], gap=clearance)
-        _add_contact_sensor(spec, "obstacle_contact", OBSTACLE)
     spec.add_sensor(name="ee_pos", type=mujoco.mjtSensor.mjSENS_FRAMEPOS, objtype=mujoco.mjtObj.mjOBJ_SITE,
                     objname=END_EFFECTOR)
     spec.add_sensor(name="ee_quat", type=mujoco.mjtSensor.mjSENS_FRAMEQUAT, objtype=mujoco.mjtObj.mjOBJ_SITE,
                     objname=END_EFFECTOR)
+    # objtype XBODY is "subtree1": every link from fr3_link1 on
+    spec.add_sensor(name="floor_contact", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_XBODY,
+                    objname=LINKS[0], reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=FLOOR,
+                    intprm=[_CONTACT_DATA_FOUND_DIST, _CONTACT_REDUCE_MINDIST, 1])
+    if obstacle is not None:
+        spec.worldbody.add_geom(name=OBSTACLE, type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=list(obstacle.centre),
+                                size=[obstacle.radius, 0, 0], rgba=[0.85, 0.3, 0.25, 1.0])
+        for link in LINKS:
+            spec.add_sensor(name=f"obstacle_distance_{link}", type=mujoco.mjtSensor.mjSENS_GEOMDIST,
+                            objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=f"{link}_collision",
+                            reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=OBSTACLE, cutoff=clearance)
     return spec
-
-
-def compile_scene(obstacle: Sphere | None, timestep: float | None = None, clearance: float = 0.05) -> mujoco.MjModel:
-    return compose_scene(obstacle, timestep, clearance).compile()
 
 
 def _add_target_marker(spec: mujoco.MjSpec) -> None:
@@ -72,13 +73,6 @@ def _add_target_marker(spec: mujoco.MjSpec) -> None:
     for axis, rgba in zip(np.eye(3), ([1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 1])):
         marker.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *(0.06 * axis)], size=[0.004, 0, 0],
                         rgba=rgba, **visual)
-
-
-def _add_contact_sensor(spec: mujoco.MjSpec, name: str, geom: str) -> None:
-    # objtype XBODY is "subtree1": every link from fr3_link1 on
-    spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_XBODY,
-                    objname=LINKS[0], reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=geom,
-                    intprm=[_CONTACT_DATA_FOUND_DIST, _CONTACT_REDUCE_MINDIST, 1])
 
 
 def sensor_slices(model: mujoco.MjModel) -> dict[str, slice]:
@@ -94,13 +88,3 @@ def robot_geoms(model: mujoco.MjModel) -> np.ndarray:
     """[ngeom] bool: the geom belongs to a moving arm link."""
     link_ids = {model.body(name).id for name in LINKS}
     return np.isin(model.geom_bodyid, list(link_ids))
-
-
-def scene_models(obstacles: list[Sphere | None], timestep: float | None = None,
-                 clearance: float = 0.05) -> list[mujoco.MjModel]:
-    """One model per seed, each compiled with its own obstacle in place; equal obstacles (or none) share one."""
-    compiled: dict[Sphere | None, mujoco.MjModel] = {}
-    for obstacle in obstacles:
-        if obstacle not in compiled:
-            compiled[obstacle] = compile_scene(obstacle, timestep, clearance)
-    return [compiled[obstacle] for obstacle in obstacles]

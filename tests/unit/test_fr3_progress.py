@@ -59,3 +59,9 @@ def test_too_short_an_episode_is_named():
     pos, quat = _episode([0.4], [1.0])
     with pytest.raises(ValueError, match="ee_pos"):
         fr3_progress(pos, quat, GOAL_POS, GOAL_QUAT, FREE)
+
+
+def test_zero_initial_error_is_named():
+    pos, quat = _episode([0.4, 0.2, 0.1], [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="initial e_theta"):
+        fr3_progress(pos, quat, GOAL_POS, GOAL_QUAT, FREE)

@@ -1,0 +1,50 @@
+"""FR3 planning cost on MuJoCo predictions: full physics state, then the scene's sensors (scene.SENSORS).
+
+Per control step: the end effector's position and orientation errors, a quadratic penalty on each
+link's intrusion into the clearance zone around the obstacle plus a large one on touching it, a
+large one on touching the floor, and a small joint-velocity term; the pose terms of the horizon's
+last step count ``terminal`` times more.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+from torch_proxpi.tasks.fr3.progress import rotation_error
+from torch_proxpi.tasks.fr3.scene import SENSORS
+
+
+@dataclass(frozen=True)
+class FR3CostWeights:
+    position: float = 50.0  # per step, per metre from the end effector to the target
+    orientation: float = 15.0  # per step, per radian of end-effector rotation error
+    terminal: float = 5.0  # extra weight of the last step's pose terms
+    velocity: float = 0.1  # per step, per (rad/s)^2 of joint speed
+    clearance: float = 0.05  # [m] the zone around the obstacle the distance sensors measure in
+    obstacle: float = 300.0  # per step and link, times (intrusion into the zone / clearance)^2
+    collision: float = 1000.0  # per step and link touching the obstacle
+    floor: float = 1000.0  # per step with the arm touching the floor
+
+
+def pose_cost(sensors: Tensor, goal_position: Tensor, goal_quat: Tensor, weights: FR3CostWeights) -> Tensor:
+    """[B, K, T] pose terms: sensors [B, K, T, n], goal_position [B, 3], goal_quat [B, 4]."""
+    e_p = (sensors[..., SENSORS["ee_pos"]] - goal_position[:, None, None]).norm(dim=-1)
+    quat = sensors[..., SENSORS["ee_quat"]]
+    e_theta = rotation_error(quat, goal_quat[:, None, None].expand_as(quat))
+    cost = weights.position * e_p + weights.orientation * e_theta
+    horizon_weight = torch.ones(cost.shape[-1], dtype=cost.dtype, device=cost.device)
+    horizon_weight[-1] += weights.terminal
+    return cost * horizon_weight
+
+
+def obstacle_cost(sensors: Tensor, weights: FR3CostWeights) -> Tensor:
+    """[B, K, T] obstacle and floor terms (no obstacle sensors in free space: floor only)."""
+    floor = weights.floor * (sensors[..., SENSORS["floor_contact"].start] > 0).to(sensors.dtype)
+    if sensors.shape[-1] <= SENSORS["obstacle_distance"].start:
+        return floor
+    distance = sensors[..., SENSORS["obstacle_distance"]]
+    intrusion = (weights.clearance - distance).clamp(min=0.0) / weights.clearance
+    touching = (distance < 0).to(sensors.dtype)
+    return floor + (weights.obstacle * intrusion.square() + weights.collision * touching).sum(-1)

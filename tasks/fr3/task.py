@@ -1,0 +1,154 @@
+"""``task=fr3_obstacle``: the FR3 reaches a commanded 6-DoF end-effector pose with joint-position targets.
+
+State: MuJoCo's full physics state of the plant (time, qpos, qvel, ...). Action: the 7 joint-position
+targets of the model's position actuators. Scene: the commanded pose and, in OOD, the sphere.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+import torch
+from torch import Tensor
+
+from torch_proxpi.tasks.base import EpisodeTrace, Scene
+from torch_proxpi.tasks.fr3.cost import FR3CostWeights, obstacle_cost, pose_cost
+from torch_proxpi.tasks.fr3.kinematics import fr3_chain
+from torch_proxpi.tasks.fr3.progress import fr3_progress
+from torch_proxpi.tasks.fr3.reach import ReachProfile
+from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, MENAGERIE_NAME
+from torch_proxpi.tasks.fr3.scenario import FR3Problem, FR3Scenario, ProblemSampler
+from torch_proxpi.tasks.fr3.scene import TARGET, compose_scene
+from torch_proxpi.tasks.menagerie import menagerie_dir
+from torch_proxpi.tasks.mujoco_task import MujocoProblem, MujocoTask
+from torch_proxpi.tasks.params import build_params
+from torch_proxpi.tasks.planning import check_rollout_inputs
+from torch_proxpi.tasks.shapes import check_shape
+
+ACTION_DIM = 7
+
+
+@dataclass(frozen=True)
+class PoseScene(Scene):
+    """goal_position [B, 3], goal_quat [B, 4] (w, x, y, z): the commanded end-effector pose;
+    obstacles [B, M, 4] spheres (x, y, z, radius), M = 0 in distribution."""
+
+    goal_position: Tensor
+    goal_quat: Tensor
+    obstacles: Tensor
+
+
+@dataclass(frozen=True)
+class FR3Episode(MujocoProblem):
+    """model_key is the seed's obstacle (a Sphere, or None): seeds with equal ones share a model."""
+
+    goal_position: np.ndarray  # [3]
+    goal_quat: np.ndarray  # [4] (w, x, y, z)
+
+
+class FR3ObstacleTask(MujocoTask):
+    name = "fr3_obstacle"
+    action_dim = ACTION_DIM
+
+    def __init__(self, control_dt: float = 0.02, episode_steps: int = 250, ood: bool = False,
+                 plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
+                 scenario: Mapping[str, Any] | FR3Scenario | None = None,
+                 reach: Mapping[str, Any] | ReachProfile | None = None,
+                 cost: Mapping[str, Any] | FR3CostWeights | None = None,
+                 controller_defaults: Mapping[str, Any] | None = None):
+        self.scenario = build_params(FR3Scenario, scenario, "fr3_obstacle.scenario")
+        self.reach = build_params(ReachProfile, reach, "fr3_obstacle.reach")
+        self.weights = build_params(FR3CostWeights, cost, "fr3_obstacle.cost")
+        self.source_files = MujocoTask.model_files(menagerie_dir(MENAGERIE_NAME))
+        self.sampler = ProblemSampler(self.scenario, fr3_chain(torch.float64), control_dt, self.reach)
+        self._problems: dict[tuple[int, bool], FR3Problem] = {}
+        super().__init__(control_dt, episode_steps, ood, plant or {"timestep": 0.002}, planning or {"timestep": 0.01},
+                         controller_defaults)
+        probe = self.compile(self.problems([0], ood=False)[0], self.plant)
+        self._ctrl_range = torch.as_tensor(probe.actuator_ctrlrange.copy(), dtype=torch.get_default_dtype())
+        self._site = probe.site(END_EFFECTOR).id
+        self._target = int(probe.body(TARGET).mocapid[0])
+
+    # ------------------------------------------------------------------ the model of one seed
+    def problem(self, seed: int, ood: bool) -> FR3Problem:
+        key = (int(seed), bool(ood))
+        if key not in self._problems:
+            self._problems[key] = self.sampler.sample(int(seed), bool(ood))
+        return self._problems[key]
+
+    def problems(self, seeds: Sequence[int], ood: bool) -> list[FR3Episode]:
+        episodes = []
+        for seed in seeds:
+            p = self.problem(seed, ood)
+            episodes.append(FR3Episode(model_key=p.obstacle, qpos=p.start, ctrl=p.start,
+                                       goal_position=p.goal_position, goal_quat=p.goal_quat))
+        return episodes
+
+    def build_spec(self, problem: FR3Episode) -> mujoco.MjSpec:
+        return compose_scene(problem.model_key, self.weights.clearance)
+
+    def make_scene(self, problems: Sequence[FR3Episode]) -> PoseScene:
+        dtype = torch.get_default_dtype()
+        spheres = [[[*p.model_key.centre, p.model_key.radius]] if p.model_key is not None else [] for p in problems]
+        width = max(len(s) for s in spheres)
+        if any(len(s) != width for s in spheres):
+            raise ValueError("problems: expected all seeds with an obstacle or none (one run is ID or OOD)")
+        return PoseScene(goal_position=torch.tensor(np.stack([p.goal_position for p in problems]), dtype=dtype),
+                         goal_quat=torch.tensor(np.stack([p.goal_quat for p in problems]), dtype=dtype),
+                         obstacles=torch.tensor(spheres, dtype=dtype).reshape(len(problems), width, 4))
+
+    def make_env(self, seeds: Sequence[int], ood: bool | None = None):
+        env = super().make_env(seeds, ood)
+        for data, problem in zip(env.datas, env.problems):  # the visual target marker
+            data.mocap_pos[self._target] = problem.goal_position
+            data.mocap_quat[self._target] = problem.goal_quat
+        return env
+
+    def measure(self, model: mujoco.MjModel, data: mujoco.MjData) -> dict[str, np.ndarray]:
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, data.site_xmat[self._site])
+        return {"ee_pos": data.site_xpos[self._site].copy(), "ee_quat": quat}
+
+    # ------------------------------------------------------------------ control
+    def action_bounds(self) -> tuple[Tensor, Tensor]:
+        """The position actuators' ranges: the joint limits."""
+        return self._ctrl_range[:, 0].clone(), self._ctrl_range[:, 1].clone()
+
+    def initial_nominal(self, state: Tensor, horizon: int) -> Tensor:
+        """Hold the start posture: every step's targets are the current joint positions."""
+        q = self.layout.qpos(state)
+        return q[:, None, :].expand(q.shape[0], horizon, q.shape[-1]).clone()
+
+    def cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: PoseScene) -> Tensor:
+        self._check_cost_inputs(state, predicted, actions, scene)
+        states, sensors = self.split_prediction(predicted)
+        speed = self.layout.qvel(states).square().sum(-1)
+        return (pose_cost(sensors, scene.goal_position, scene.goal_quat, self.weights)
+                + obstacle_cost(sensors, self.weights) + self.weights.velocity * speed).sum(-1)
+
+    def residual_cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: PoseScene) -> Tensor:
+        """The obstacle (and floor) terms alone: the requirement the obstacle-free prior never saw."""
+        self._check_cost_inputs(state, predicted, actions, scene)
+        _, sensors = self.split_prediction(predicted)
+        return obstacle_cost(sensors, self.weights).sum(-1)
+
+    def progress(self, trace: EpisodeTrace, scene: PoseScene) -> Tensor:
+        return fr3_progress(trace.signals["ee_pos"], trace.signals["ee_quat"], scene.goal_position,
+                            scene.goal_quat, trace.collided)
+
+    def prior_parameters(self) -> dict[str, Any]:
+        """The flow prior's demonstrations depend on the control period, the plant and the ID world."""
+        parameters = {"control_dt": self.control_dt, "plant": dataclasses.asdict(self.plant),
+                      "scenario": dataclasses.asdict(self.scenario), "reach": dataclasses.asdict(self.reach)}
+        return json.loads(json.dumps(parameters))  # tuples become lists, as in a checkpoint
+
+    def _check_cost_inputs(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: PoseScene) -> None:
+        check_rollout_inputs(state, actions, self.layout.size, self.action_dim)
+        B, K, T, _ = actions.shape
+        check_shape("predicted", predicted, B=B, K=K, T=T, n=None)
+        scene.check_batch(B)

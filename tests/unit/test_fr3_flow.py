@@ -1,0 +1,108 @@
+"""The FR3 flow-matching prior: batched plans, differentiable end to end, trainable, behind the Prior protocol."""
+import pytest
+import torch
+
+from torch_proxpi.priors.base import Prior
+from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, load_flow, save_flow
+from torch_proxpi.priors.flow_matching.model import CONDITION_DIM, PlanFlow, condition_features
+from torch_proxpi.priors.flow_matching.prior import FlowPrior
+from torch_proxpi.priors.flow_matching.train import DemoWindows, train
+from torch_proxpi.tasks.fr3.robot import HOME
+
+T = 20
+
+
+def _inputs(batch: int):
+    q = torch.as_tensor(HOME, dtype=torch.float32).repeat(batch, 1) + 0.1 * torch.randn(batch, 7)
+    dq = 0.1 * torch.randn(batch, 7)
+    goal_position = torch.tensor([0.5, 0.1, 0.4]).repeat(batch, 1)
+    goal_quat = torch.tensor([0.0, 1.0, 0.0, 0.0]).repeat(batch, 1)
+    return q, dq, goal_position, goal_quat
+
+
+def test_condition_has_the_joint_state_and_a_continuous_rotation():
+    c = condition_features(*_inputs(3))
+    assert c.shape == (3, CONDITION_DIM)
+    assert torch.allclose(c[:, 17:20], torch.tensor([1.0, 0.0, 0.0]).expand(3, 3), atol=1e-6)  # x axis of a pi turn about x
+
+
+def test_plans_are_batched_and_differentiable_to_parameters_and_inputs():
+    flow = PlanFlow(T, hidden=32, layers=2)
+    q, dq, goal_position, goal_quat = _inputs(4)
+    goal_position.requires_grad_(True)
+    plan = flow.sample(condition_features(q, dq, goal_position, goal_quat), q, torch.randn(4, T * 7))
+    assert plan.shape == (4, T, 7)
+    plan.square().sum().backward()
+    assert goal_position.grad.abs().sum() > 0
+    assert all(p.grad is not None for p in flow.parameters())
+
+
+def _toy_demos(n: int = 16, steps: int = 30):
+    """Straight joint-space moves towards a goal posture that depends on the commanded position."""
+    q0 = torch.as_tensor(HOME, dtype=torch.float32) + 0.3 * torch.randn(n, 7)
+    goal_position = torch.rand(n, 3)
+    goal = torch.as_tensor(HOME, dtype=torch.float32) + goal_position.repeat(1, 3)[:, :7] - 0.5
+    s = torch.linspace(0, 1, steps)[None, :, None]
+    q = q0[:, None] + (goal - q0)[:, None] * s
+    targets = torch.cat((q[:, 1:], goal[:, None]), 1)
+    return {"q": q, "dq": torch.zeros_like(q), "targets": targets, "goal_position": goal_position,
+            "goal_quat": torch.tensor([1.0, 0, 0, 0]).repeat(n, 1), "length": torch.full((n,), steps)}
+
+
+def test_training_lowers_the_flow_matching_loss():
+    torch.manual_seed(0)
+    data = _toy_demos()
+    windows = DemoWindows(data, T)
+    assert len(windows) == 16 * 30
+    batch = windows.batch(torch.arange(len(windows)))
+
+    def loss(flow):
+        with torch.no_grad():
+            return flow.loss(*batch, generator=torch.Generator().manual_seed(0)).item()
+
+    untrained = PlanFlow(T, hidden=64, layers=2)
+    untrained.set_statistics(batch[0], batch[2] - batch[1][:, None])
+    flow, _ = train(data, T, steps=300, batch=64, lr=3e-3, hidden=64, layers=2, seed=0, log=lambda _: None)
+    assert loss(flow) < 0.5 * loss(untrained)
+
+
+def test_prior_is_seeded_per_problem_and_refuses_a_call_before_reset():
+    from torch_proxpi.tasks.fr3.task import PoseScene
+
+    class Layout:  # (time, qpos, qvel) like the full physics state of a 7-joint arm without activations
+        def qpos(self, state):
+            return state[:, 1:8]
+
+        def qvel(self, state):
+            return state[:, 8:15]
+
+    prior = FlowPrior(PlanFlow(T, hidden=32, layers=2), Layout())
+    assert isinstance(prior, Prior)
+    q, dq, goal_position, goal_quat = _inputs(2)
+    state = torch.cat((torch.zeros(2, 1), q, dq), 1)
+    scene = PoseScene(goal_position, goal_quat, torch.zeros(2, 0, 4))
+    with pytest.raises(ValueError, match="reset"):
+        prior(state, scene)
+    prior.reset(2, [5, 6])
+    first = prior(state, scene)
+    prior.reset(2, [5, 7])
+    again = prior(state, scene)
+    assert torch.equal(first[0], again[0]) and not torch.equal(first[1], again[1])
+
+
+def test_checkpoint_round_trip_and_task_mismatch_is_named(tmp_path):
+    flow = PlanFlow(T, hidden=32, layers=2)
+    path = save_flow(tmp_path / "flow.pt", flow, {"control_dt": 0.02}, {"control_dt": 0.02}, {"command": "x"})
+    loaded, payload = load_flow(path, {"control_dt": 0.02})
+    assert all(torch.equal(a, b) for a, b in zip(flow.state_dict().values(), loaded.state_dict().values()))
+    with pytest.raises(ValueError, match=r"control_dt: 0.02 \(trained\) vs 0.01 \(task\)"):
+        load_flow(path, {"control_dt": 0.01})
+    load_flow(path, {"control_dt": 0.01}, allow_task_mismatch=True)
+
+
+def test_the_committed_checkpoint_is_small_and_records_its_training():
+    flow, payload = load_flow(DEFAULT_CHECKPOINT)
+    assert DEFAULT_CHECKPOINT.stat().st_size < 5e6
+    assert flow.horizon == T and flow.euler_steps == 10
+    assert payload["metadata"]["demos"] > 0 and "flow_matching.train" in payload["metadata"]["command"]
+    assert payload["task_config"]["_target_"].endswith("FR3ObstacleTask")
