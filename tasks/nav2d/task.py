@@ -9,6 +9,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
+from torch_proxpi.outlines import footprint_outline
 from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.nav2d.cost import Nav2DCostWeights, nav2d_cost, obstacle_cost
 from torch_proxpi.tasks.nav2d.dynamics import ACTION_DIM, STATE_DIM, Nav2DDynamics
@@ -60,6 +61,10 @@ class Nav2DTask(PlanarMujocoTask):
     def residual_cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: PlanarScene) -> Tensor:
         self.check_cost_inputs(state, states, actions, scene)
         return obstacle_cost(states, scene, self.weights, self.robot.half_extents)
+
+    def outline(self, state: Tensor) -> Tensor:
+        """The base's footprint rectangle at state [B, 6] -> [B, 5, 2]."""
+        return torch.as_tensor(footprint_outline(state[:, :3].cpu().numpy(), self.robot.footprint))
 
     def goal_observation(self, state: Tensor, goal: Tensor) -> Tensor:
         """state [..., 6], goal [..., 2] -> [..., 5]: the goal offset and the velocity, in the body frame."""

@@ -9,6 +9,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
+from torch_proxpi.outlines import arm_outline
 from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.params import build_params
 from torch_proxpi.tasks.planar_task import PlanarMujocoTask
@@ -66,6 +67,10 @@ class Reach2DTask(PlanarMujocoTask):
     def residual_cost(self, state: Tensor, states: Tensor, actions: Tensor, scene: PlanarScene) -> Tensor:
         self.check_cost_inputs(state, states, actions, scene)
         return residual_cost(states, scene, self.weights, self.robot)
+
+    def outline(self, state: Tensor) -> Tensor:
+        """The arm's link chain at state [B, 6] -> [B, 4, 2]: base, elbow, wrist, end effector."""
+        return torch.as_tensor(arm_outline(state[:, :3].cpu().numpy(), self.robot.link_lengths))
 
     def goal_observation(self, state: Tensor, goal: Tensor) -> Tensor:
         """state [..., 6], goal [..., 2] -> [..., 11]: (sin q, cos q, dq, (target - end effector) / TO_GOAL_UNIT)."""

@@ -33,6 +33,7 @@ def test_a_run_writes_results_and_diagnostics(tmp_path):
     with np.load(out / "diagnostics.npz") as diagnostics:
         assert diagnostics["ess_over_k"].shape == (30, 2)
         assert diagnostics["positions"].shape == (2, 31, 2)
+        assert diagnostics["outline"].shape == (2, 5, 2) and diagnostics["collision_step"].shape == (2,)
 
 
 def test_results_carry_their_provenance(tmp_path):
