@@ -15,8 +15,10 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
+# The paper's headline: nav2d with the unseen obstacle, vanilla / warm-start / ProxPI, 50 seeds, then the report.
 run: $(STAMP)
-	$(BIN)/python -m torch_proxpi
+	$(BIN)/python -m torch_proxpi +experiment=headline
+	$(BIN)/python -m torch_proxpi.report outputs/headline
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

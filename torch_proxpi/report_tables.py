@@ -9,7 +9,8 @@ BOLD_WITHIN = 0.01  # the paper's rule: bold the best and every scheme within 0.
 MISSING = "n/a"  # a (task, scheme) pair without results, as in the paper's tables
 MISSING_NOTE = (f"{MISSING}: no results for this task and scheme (Residual-MPPI needs a prior with a likelihood "
                 f"and a task with a residual cost).")
-SUCCESS_NOTE = f"(s/n): seeds with progress ≥ {SUCCESS_PROGRESS:g} out of the seeds run."
+SUCCESS_NOTE = (f"(s/n): seeds with progress ≥ {SUCCESS_PROGRESS:g} out of the seeds run; "
+                f"c collisions: seeds that touched an obstacle.")
 
 
 def bold_set(means: dict[str, float]) -> set[str]:
@@ -49,7 +50,8 @@ def progress_tables(cells: Cells, successes: bool = False) -> tuple[str, str]:
                 mean, std = cell[s]["progress_mean"], cell[s]["progress_std"]
                 md, tex = f"{mean:.3f} ± {std:.3f}", f"{mean:.3f}{{\\pm}}{std:.3f}"
                 md = f"**{md}**" if s in bold else md
-                md_cells.append(f"{md} ({success_count(cell[s])}/{cell[s]['seeds']})" if successes else md)
+                md_cells.append(f"{md} ({success_count(cell[s])}/{cell[s]['seeds']}{_collisions(cell[s])})"
+                                if successes else md)
                 tex_cells.append(f"$\\mathbf{{{tex}}}$" if s in bold else f"${tex}$")
             markdown.append(f"| {task_label(task)} | " + " | ".join(md_cells) + " |")
             latex.append(f"{task_label(task)} & " + " & ".join(tex_cells) + r" \\")
@@ -60,6 +62,10 @@ def progress_tables(cells: Cells, successes: bool = False) -> tuple[str, str]:
         markdown += [" ".join(notes), ""]
         latex += ([f"% {MISSING_NOTE}"] if any_missing else []) + [""]
     return "\n".join(markdown), "\n".join(latex)
+
+
+def _collisions(record: dict) -> str:
+    return f", {record['collisions']} collisions" if record.get("collisions") else ""
 
 
 def _ess_text(record: dict) -> str:
