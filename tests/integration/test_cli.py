@@ -51,6 +51,14 @@ def test_results_carry_their_provenance(tmp_path):
 TINY = ["seeds=1", "task.episode_steps=2", "show_progress=false"]
 
 
+def test_without_diagnostics_a_run_pays_only_for_control(tmp_path):
+    out = tmp_path / "run"
+    assert app("scheme=proxpi", "diagnostics=false", *TINY, f"hydra.run.dir={out}").returncode == 0
+    record = json.loads((out / "results.json").read_text())
+    assert record["diagnostics_s"] == 0 and record["reset_fraction"] is None
+    assert record["task_ess_over_k_quartiles"] is None and record["ess_over_k_median"] > 0
+
+
 def rerun_skips(out, *overrides):
     done = app(*TINY, *overrides, f"hydra.run.dir={out}")
     assert done.returncode == 0, done.stderr

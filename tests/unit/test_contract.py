@@ -1,0 +1,64 @@
+"""The platform contract's generic pieces: scenes, per-scheme temperatures, refusals of what a task lacks."""
+from dataclasses import dataclass
+
+import pytest
+import torch
+from torch import Tensor
+
+from torch_proxpi.priors.sac_prior import load_sac_prior
+from torch_proxpi.runner import TaskCost
+from torch_proxpi.tasks.base import PlanarScene, Scene, temperature_for
+
+
+@dataclass(frozen=True)
+class PoseScene(Scene):
+    position: Tensor
+    switched: Tensor  # an integer field: moved, never cast
+
+
+def test_a_scene_moves_and_casts_only_its_floating_fields():
+    scene = PoseScene(torch.zeros(2, 3), torch.tensor([0, 1]))
+    moved = scene.to("cpu", torch.float64)
+    assert moved.position.dtype == torch.float64 and moved.switched.dtype == torch.int64
+    assert isinstance(moved, PoseScene) and moved.batch_size == 2
+
+
+def test_a_scene_selects_problems_and_checks_its_batch():
+    scene = PlanarScene(torch.arange(6.0).reshape(3, 2), torch.zeros(3, 1, 3))
+    assert scene.select([2]).goal.tolist() == [[4.0, 5.0]]
+    scene.check_batch(3)
+    with pytest.raises(ValueError, match=r"scene: expected 2 problems in every field, got \{'goal': 3, 'obstacles': 3\}"):
+        scene.check_batch(2)
+    assert set(scene.arrays()) == {"goal", "obstacles"}
+
+
+def test_temperature_is_one_value_or_per_scheme_with_a_default():
+    assert temperature_for(0.1, "proxpi") == 0.1
+    go2 = {"default": 10.0, "proxpi": 2.0}
+    assert temperature_for(go2, "proxpi") == 2.0 and temperature_for(go2, "vanilla") == 10.0
+    with pytest.raises(ValueError, match="'default' entry"):
+        temperature_for({"proxpi": 2.0}, "vanilla")
+
+
+class BareTask:
+    """A task with neither a residual cost nor a torch twin."""
+
+    name = "bare"
+    residual_cost = None
+
+    def cost(self, state, predicted, actions, scene):
+        return predicted.sum(dim=(-2, -1))
+
+    def dynamics(self):
+        return None
+
+
+def test_residual_mppi_is_refused_on_a_task_without_a_residual_cost():
+    TaskCost(BareTask(), model=None, scene=None)
+    with pytest.raises(ValueError, match="task 'bare' has no residual cost"):
+        TaskCost(BareTask(), model=None, scene=None, residual=True)
+
+
+def test_the_sac_prior_is_refused_on_a_task_without_a_torch_twin():
+    with pytest.raises(ValueError, match="prior=sac rolls its policy out through a torch twin, which task 'bare' lacks"):
+        load_sac_prior(BareTask(), horizon=5)
