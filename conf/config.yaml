@@ -12,6 +12,7 @@ device: cpu
 threads: 1       # torch CPU threads: the batches are small, and more threads than cores stall each other
 show_progress: true
 diagnostics: true  # S(U^-), S(U_p) and the common-cost ESS per replan, off the control path (timed apart)
+render: false    # true: seed<first>.mp4 of the first seed's episode in the run folder (MuJoCo offscreen)
 resume: true     # skip a run whose valid results.json is already in its output dir
 
 hydra:

@@ -115,6 +115,18 @@ class PlanarMujocoTask(Task):
         goal = goal.reshape(goal.shape[0], *[1] * (state.dim() - 2), 2).expand(*state.shape[:-1], 2)
         return self.goal_observation(state, goal)
 
+    def render_view(self, env: MujocoBatchEnv) -> dict[str, Any]:
+        """Steeply from above, over the start and the goal of a one-seed env."""
+        start, goal = env.signals()["positions"][0].double().numpy(), env.scene.goal[0].double().numpy()
+        middle = (start + goal) / 2
+        return {"lookat": [middle[0], middle[1], 0.0], "distance": 0.8 + 1.6 * float(np.linalg.norm(goal - start)),
+                "elevation": -70.0, "azimuth": 90.0}
+
+    def render_markers(self, env: MujocoBatchEnv) -> list:
+        """The goal, which the plant's model does not hold."""
+        goal = env.scene.goal[0].double().numpy()
+        return [((goal[0], goal[1], 0.05), 0.04, (0.1, 0.7, 0.2, 1.0))]
+
     def check_cost_inputs(self, state: Tensor, states: Tensor, actions: Tensor, scene: PlanarScene) -> None:
         check_rollout_inputs(state, actions, self.state_dim, self.action_dim)
         B, K, T, _ = actions.shape

@@ -1,6 +1,8 @@
 import pytest
 import torch
 
+import torch_proxpi  # noqa: F401  first, so MuJoCo picks offscreen EGL wherever a test imports it
+
 DEVICES = ["cpu"] + (["cuda"] if torch.cuda.is_available() else []) + (
     ["mps"] if getattr(torch.backends, "mps", None) and torch.backends.mps.is_available() else [])
 

@@ -2,7 +2,13 @@
 
     from torch_proxpi import MPPI, schemes, theory
 """
+import os
 from importlib import import_module
+
+# MuJoCo picks its OpenGL backend once, when it is first imported: without a display, offscreen EGL
+# is the one that works (renders and videos); a user's own MUJOCO_GL always wins.
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
 __all__ = ["MPPI", "PriorPlan", "schemes", "theory", "__version__"]

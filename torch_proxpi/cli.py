@@ -124,7 +124,22 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     record.update(identity, files_sha256=file_hashes(files), git=git_commit(PACKAGE_DIR))
     write_diagnostics(output_dir, log.arrays())
     write_results(output_dir, record)
+    if cfg.render:
+        write_video_of_first_seed(task, cfg, log, output_dir)
     return record
+
+
+def write_video_of_first_seed(task: Task, cfg: DictConfig, log: EpisodeLog, output_dir: Path) -> None:
+    """``render=true``: the first seed's episode as an MP4; a machine that cannot render says why and goes on."""
+    from torch_proxpi.render import RenderUnavailable, episode_video
+
+    path = output_dir / f"seed{cfg.seed}.mp4"
+    try:
+        episode_video(task, cfg.seed, bool(cfg.task.ood), log.states[0], path)
+    except RenderUnavailable as error:
+        print(f"render: no video ({error})")
+    else:
+        print(f"render: {path}")
 
 
 def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool, log: EpisodeLog, wall: float,

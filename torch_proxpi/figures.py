@@ -178,6 +178,15 @@ def ess_bars(bars: dict[str, dict[str, tuple]], out: Path) -> Path:
     return save_figure(fig, out / "ess_common_cost.png")
 
 
+def planar_path_recorded(run: Run) -> bool:
+    """The run's diagnostics hold a planar path with goal and circular obstacles (nav2d, reach2d)."""
+    path = run.folder / DIAGNOSTICS_NAME
+    if not path.exists():
+        return False
+    with np.load(path) as diagnostics:
+        return {"positions", "goal", "obstacles"} <= set(diagnostics.files)
+
+
 def draw_trajectories(task: str, ood: bool, cell: dict[str, Run], seed_index: int = 0):
     """Executed path of one seed per scheme, with its obstacles and goal (Fig. 2, first two columns).
 
@@ -186,7 +195,7 @@ def draw_trajectories(task: str, ood: bool, cell: dict[str, Run], seed_index: in
     Returns the figure, or None when no scheme of the cell has diagnostics.
     """
     plt = pyplot()
-    schemes = [s for s in sorted(cell, key=scheme_rank) if (cell[s].folder / DIAGNOSTICS_NAME).exists()]
+    schemes = [s for s in sorted(cell, key=scheme_rank) if planar_path_recorded(cell[s])]
     if not schemes:
         return None
     columns = min(4, len(schemes))

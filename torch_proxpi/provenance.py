@@ -12,8 +12,8 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any, Optional
 
-# Config keys that cannot change a result: how it is shown and whether it may be skipped.
-NON_RESULT_KEYS = ("show_progress", "resume")
+# Config keys that cannot change a result: how it is shown, whether it may be skipped, its video.
+NON_RESULT_KEYS = ("show_progress", "resume", "render")
 
 
 def result_config(config: Mapping[str, Any]) -> dict[str, Any]:

@@ -19,6 +19,7 @@ from torch_proxpi.figures import ess_bars, sweep_figure, trajectory_figure
 from torch_proxpi.report_data import (Cells, Run, Superseded, by_cell, collect, ess_selection, other_configuration,
                                       sweep_axes, sweep_rows, sweep_series, varying_settings)
 from torch_proxpi.report_names import scheme_label, task_label
+from torch_proxpi.report_renders import render_lines
 from torch_proxpi.report_tables import progress_tables, sweep_table
 from torch_proxpi.results import RESULTS_NAME
 
@@ -80,6 +81,7 @@ def fixed_setting_report(runs: list[Run], varying: list[str], out: Path) -> list
         figure = trajectory_figure(task, ood, cell, out)
         if figure is not None:
             lines.append(f"- `{figure.name}` (and .pdf): executed trajectories per scheme, seed 0")
+        lines += render_lines(task, ood, cell, out)
     if any(ood for _, ood in cells):
         lines += ess_lines(cells, out)
     return lines
