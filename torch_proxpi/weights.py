@@ -19,9 +19,11 @@ def softmax_weights(costs: Tensor, temperature: float) -> tuple[Tensor, Tensor]:
     inf = float("inf")
     ranked = torch.nan_to_num(costs, nan=inf, posinf=inf, neginf=inf)
     all_invalid = torch.isinf(ranked).all(dim=-1, keepdim=True)
-    weights = torch.softmax(ranked / -temperature, dim=-1)
-    weights = torch.where(all_invalid, 1.0 / costs.shape[-1], weights)
-    return weights, all_invalid.squeeze(-1)
+    # An all-invalid row gets equal logits, so the softmax is uniform in the forward pass and its
+    # backward pass stays finite (zero): a softmax over all -inf logits is NaN, and masking its
+    # output afterwards still sends NaN gradients back to the costs and to U_p.
+    logits = torch.where(all_invalid, torch.zeros_like(ranked), ranked / -temperature)
+    return torch.softmax(logits, dim=-1), all_invalid.squeeze(-1)
 
 
 def effective_sample_size(weights: Tensor) -> Tensor:

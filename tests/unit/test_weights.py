@@ -32,3 +32,11 @@ def test_all_invalid_is_flagged_per_problem():
     w, invalid = softmax_weights(costs, temperature=0.1)
     assert invalid.tolist() == [True, False]
     assert torch.isfinite(w).all()
+
+
+def test_all_invalid_row_has_finite_zero_gradients():
+    costs = torch.tensor([[float("nan"), float("inf")], [0.0, 1.0]], requires_grad=True)
+    w, _ = softmax_weights(costs, temperature=0.1)
+    (w * torch.tensor([[1.0, 2.0], [3.0, 4.0]])).sum().backward()
+    assert torch.isfinite(costs.grad).all()
+    assert (costs.grad[0] == 0).all() and costs.grad[1].abs().sum() > 0
