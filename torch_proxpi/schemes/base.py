@@ -39,6 +39,9 @@ class Scheme(nn.Module):
     needs_log_prob: bool = False
     #: the runner scores samples with the task's residual cost instead of its full cost
     uses_residual_cost: bool = False
+    #: the update is a softmax-weighted mean, so info["ess"] measures it; False (GPC-CEM executes
+    #: its best candidate: one-hot weights, ESS 1 by construction) means a report shows n/a
+    forms_softmax_weights: bool = True
 
     def reset(self) -> None:
         """Forget any state carried across updates (start of an episode)."""

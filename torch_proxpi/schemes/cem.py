@@ -1,9 +1,33 @@
-"""GPC-CEM (Brudermueller et al. 2026): CEM whose pool mixes nominal and prior samples.
+"""GPC-CEM (Brudermueller et al. 2026): a cross-entropy search whose candidate pool also holds prior samples.
 
-Half the samples come from the prior (here: the shared learned prior U_p with the base
-sigma), half from the CEM distribution around the nominal. The lowest-cost candidate is
-executed and carried as the next nominal, and the CEM spread contracts onto the elites.
-It forms no softmax weights: ``weights`` marks the elites uniformly (ESS = elite count).
+Aligned with the public reference code of generative predictive control, vincekurtz/gpc, and the
+sampling-based controllers it builds on, vincekurtz/hydrax (and rai-opensource/judo's CEM):
+
+- Candidate pool: the CEM controller's own samples, with the prior's samples appended
+  (gpc/augmented.py ``PolicyAugmentedController.sample_controls``; gpc/sampling.py
+  ``BootstrappedPredictiveSampling.optimize``). As in the paper (Sec. IV-B) the prior samples are
+  U_p + sigma * noise from the learned prior every scheme shares, and they take the same half of
+  the budget as the mixture schemes: ceil(K/2) CEM samples, then K - ceil(K/2) prior samples.
+- The CEM half is the carried nominal itself (sample 0: hydrax/algs/predictive_sampling.py
+  ``controls.at[0].set(params.mean)``; judo optimizers/cem.py ``sample_control_knots``), then the
+  nominal plus spread * noise (hydrax/algs/cem.py ``sample_knots``: mean + cov * normal).
+- Spread: refit each update to the std of the elites, per step and action dimension, over the whole
+  pool (gpc's controller hands every rollout to the base update, gpc/augmented.py
+  ``update_params``), floored at ``min_std_fraction * sigma`` (hydrax/algs/cem.py ``update_params``:
+  max(std(elites), sigma_min)) and optionally capped at ``max_std_fraction * sigma`` (judo
+  optimizers/cem.py: clip(std, sigma_min, sigma_max)). It starts at sigma (hydrax ``init_params``:
+  sigma_start), so it grows when the elites disagree (e.g. some near the nominal, some near the
+  prior) and contracts back onto them. Default floor: sigma_min = sigma_start, as in both CEM
+  examples of hydrax v0.0.1, the version gpc pins (gpc/pyproject.toml; hydrax@v0.0.1
+  examples/cube.py and examples/humanoid_mocap.py); its per-step CEM is this one (hydrax@v0.0.1
+  hydrax/algs/cem.py: std over elites per step, no spline). Neither reference shifts it in time.
+- Executed and carried: the lowest-cost candidate (paper Table II, dagger; the predictive-sampling
+  update gpc builds on, hydrax/algs/predictive_sampling.py ``update_params``: mean = knots[argmin]).
+  Since the nominal is a candidate, the carried plan's cost never rises within an update.
+
+Its update is no softmax-weighted mean: ``weights`` are one-hot on the executed candidate (so
+U_next = sum_k w_k V_k holds exactly) and its own ESS is 1 by construction;
+``forms_softmax_weights = False`` tells a report to show that ESS as n/a.
 """
 from __future__ import annotations
 
@@ -18,52 +42,66 @@ from torch_proxpi.schemes.mixture import mixture_centres
 
 
 class GPCCEM(Scheme):
-    def __init__(self, elite_fraction: float = 0.1, smoothing: float = 0.5, min_std_fraction: float = 0.5):
+    forms_softmax_weights = False
+
+    def __init__(self, elite_fraction: float = 0.1, min_std_fraction: float = 1.0,
+                 max_std_fraction: Optional[float] = None):
         super().__init__()
         if not 0.0 < elite_fraction <= 1.0:
             raise ValueError(f"elite_fraction must be in (0, 1], got {elite_fraction}")
-        if not 0.0 < smoothing <= 1.0:
-            raise ValueError(f"smoothing must be in (0, 1], got {smoothing}")
-        if not 0.0 < min_std_fraction <= 1.0:
-            raise ValueError(f"min_std_fraction must be in (0, 1], got {min_std_fraction}")
+        if not min_std_fraction > 0.0:
+            raise ValueError(f"min_std_fraction must be > 0, got {min_std_fraction}")
+        if max_std_fraction is not None and not max_std_fraction >= min_std_fraction:
+            raise ValueError(f"max_std_fraction must be None or >= min_std_fraction={min_std_fraction}, "
+                             f"got {max_std_fraction}")
         self.elite_fraction = elite_fraction
-        self.smoothing = smoothing
         self.min_std_fraction = min_std_fraction
-        self.std: Optional[Tensor] = None  # [B, nu] spread of the nominal half, per problem
-        self._sigma: Optional[Tensor] = None
+        self.max_std_fraction = max_std_fraction
+        # Buffers, so that .to(device / dtype) moves the carried state with the controller.
+        self.register_buffer("spread", None, persistent=False)  # [B, T, nu] std of the CEM half
+        self.register_buffer("base_sigma", None, persistent=False)  # [nu] the controller's sigma
 
     def reset(self) -> None:
-        self.std = None
+        self.spread = None
 
     def propose(self, nominal: Tensor, prior: Optional[PriorPlan], noise: Tensor, sigma: Tensor) -> Tensor:
-        batch, samples = noise.shape[:2]
-        if self.std is None or self.std.shape[0] != batch:
-            self.std = sigma.expand(batch, -1).clone()
-        self._sigma = sigma
+        batch, samples, horizon, action_dim = noise.shape
+        if self.spread is None or self.spread.shape[:2] != (batch, horizon):
+            self.spread = sigma.expand(batch, horizon, action_dim).clone()
+        self.base_sigma = sigma
         at_nominal = split_counts(samples)
         spread = torch.cat([
-            self.std[:, None, None, :].expand(-1, at_nominal, 1, -1),
-            sigma.expand(batch, samples - at_nominal, 1, -1),
+            self.spread.unsqueeze(1).expand(-1, at_nominal, -1, -1),
+            sigma.expand(batch, samples - at_nominal, horizon, action_dim),
         ], dim=1)
-        return mixture_centres(nominal, require_prior(self, prior).actions, samples) + noise * spread
+        pool = mixture_centres(nominal, require_prior(self, prior).actions, samples) + noise * spread
+        return torch.cat([nominal.unsqueeze(1), pool[:, 1:]], dim=1)
 
     def update(self, nominal: Tensor, samples: Tensor, objective: Tensor, temperature: float) -> Update:
-        batch, count = objective.shape
-        ranked = torch.nan_to_num(objective, nan=float("inf"))
-        all_invalid = ~torch.isfinite(ranked).any(dim=1)
-        elites = ranked.topk(elite_count(count, self.elite_fraction), dim=1, largest=False).indices
-        elite_samples = samples.gather(1, elites[:, :, None, None].expand(-1, -1, *samples.shape[2:]))
-        best = elite_samples[:, 0]
+        inf = float("inf")
+        ranked = torch.nan_to_num(objective, nan=inf, posinf=inf, neginf=inf)
+        all_invalid = torch.isinf(ranked).all(dim=1)
+        elite_cost, elites = ranked.topk(elite_count(ranked.shape[1], self.elite_fraction), dim=1, largest=False)
+        # With no valid candidate, sample 0 (the nominal itself) is what the controller keeps.
+        best = torch.where(all_invalid, 0, elites[:, 0])
+        self.spread = torch.where(all_invalid[:, None, None], self.spread, self._fit_spread(samples, elites, elite_cost))
 
-        # Contract the spread onto the elites: their std per action dim, pooled over time.
-        elite_std = elite_samples.std(dim=1, unbiased=False).mean(dim=1) if elites.shape[1] > 1 else self.std
-        blended = (1.0 - self.smoothing) * self.std + self.smoothing * elite_std
-        floor = self.min_std_fraction * self._sigma
-        self.std = torch.maximum(torch.minimum(blended, self._sigma.expand_as(blended)), floor).detach()
+        weights = torch.zeros_like(ranked).scatter(1, best[:, None], 1.0)
+        executed = samples.gather(1, best[:, None, None, None].expand(-1, 1, *samples.shape[2:])).squeeze(1)
+        return Update(executed, weights, all_invalid)
 
-        weights = torch.zeros_like(ranked).scatter(1, elites, 1.0 / elites.shape[1])
-        return Update(best, weights, all_invalid)
+    def _fit_spread(self, samples: Tensor, elites: Tensor, elite_cost: Tensor) -> Tensor:
+        """Std of the valid elites per problem, step and action dim, within the floor and cap."""
+        elite_samples = samples.detach().gather(1, elites[:, :, None, None].expand(-1, -1, *samples.shape[2:]))
+        valid = torch.isfinite(elite_cost)
+        elite_samples = torch.where(valid[:, :, None, None], elite_samples, 0.0)
+        share = (valid / valid.sum(dim=1, keepdim=True).clamp(min=1)).to(samples.dtype)[:, :, None, None]
+        mean = (share * elite_samples).sum(dim=1, keepdim=True)
+        std = (share * (elite_samples - mean).square()).sum(dim=1).sqrt()
+        floor = self.min_std_fraction * self.base_sigma
+        cap = None if self.max_std_fraction is None else self.max_std_fraction * self.base_sigma
+        return torch.clamp(std, floor, cap)
 
     def hyperparameters(self) -> dict:
-        return {"elite_fraction": self.elite_fraction, "smoothing": self.smoothing,
-                "min_std_fraction": self.min_std_fraction}
+        return {"elite_fraction": self.elite_fraction, "min_std_fraction": self.min_std_fraction,
+                "max_std_fraction": self.max_std_fraction}
