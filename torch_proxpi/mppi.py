@@ -10,7 +10,7 @@ import torch
 from torch import Tensor, nn
 
 from torch_proxpi.horizon import shift_nominal
-from torch_proxpi.noise import NOISE, Generators
+from torch_proxpi.noise import Generators, make_noise
 from torch_proxpi.prior_plan import PriorPlan
 from torch_proxpi.schemes import Scheme, Vanilla
 from torch_proxpi.validation import check_positive, check_tensor
@@ -29,7 +29,14 @@ class MPPI(nn.Module):
     first action and shifts the horizon.
 
     Invalid samples: samples whose objective is NaN or inf get zero weight; if no sample of a
-    problem is valid, that problem keeps its nominal and ``info["all_invalid"]`` flags it.
+    problem is valid, that problem keeps its nominal and ``info["all_invalid"]`` flags it (and
+    gradients through that problem's update are zero, never NaN).
+
+    noise: "gaussian" (i.i.d. per step), "single_instance" (one perturbation per sample) or
+    "spline" (``noise_knots`` knots, default 4, linearly interpolated over the horizon; sigma is
+    the std of each knot, see ``torch_proxpi.noise.SplineNoise``).
+    dtype: of the buffers (sigma, bounds, nominal); None follows ``torch.get_default_dtype()``.
+    ``.to(dtype)`` / ``.double()`` convert the controller and its scheme's state afterwards.
     """
 
     def __init__(
@@ -44,18 +51,20 @@ class MPPI(nn.Module):
         action_low: Union[None, float, Sequence[float], Tensor] = None,
         action_high: Union[None, float, Sequence[float], Tensor] = None,
         rollout_cost: Optional[RolloutCost] = None,
-        dtype: torch.dtype = torch.float32,
+        dtype: Optional[torch.dtype] = None,
+        noise_knots: Optional[int] = None,
     ):
         super().__init__()
         for name, value in (("horizon", horizon), ("action_dim", action_dim), ("num_samples", num_samples)):
             if not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-        if noise not in NOISE:
-            raise ValueError(f"noise must be one of {sorted(NOISE)}, got {noise!r}")
+        dtype = torch.get_default_dtype() if dtype is None else dtype
+        if not isinstance(dtype, torch.dtype) or not dtype.is_floating_point:
+            raise ValueError(f"dtype must be a floating-point torch.dtype, got {dtype}")
         self.horizon, self.action_dim, self.num_samples = horizon, action_dim, num_samples
         self.temperature = check_positive("temperature", temperature)
         self.scheme = scheme if scheme is not None else Vanilla()
-        self.noise = NOISE[noise]()
+        self.noise = make_noise(noise, horizon, noise_knots)
         self.rollout_cost = rollout_cost
 
         self.register_buffer("sigma", self._per_dim("sigma", sigma, dtype))

@@ -3,5 +3,6 @@ K: ${task.controller_defaults.K}
 T: ${task.controller_defaults.T}
 sigma_scale: 1.0          # multiplies the task's per-dimension sigma
 lam: ${task.controller_defaults.lam}
-noise: ${oc.select:task.controller_defaults.noise,gaussian}   # gaussian | single_instance
+noise: ${oc.select:task.controller_defaults.noise,gaussian}   # gaussian | single_instance | spline
+knots: ${oc.select:task.controller_defaults.knots,null}       # noise=spline only: knots over the horizon (null: 4, at most T)
 backend: torch            # planning model: torch (the twin) | mujoco (mujoco.rollout)

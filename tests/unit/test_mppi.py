@@ -208,3 +208,74 @@ def test_residual_mppi_requires_a_log_prob():
     with pytest.raises(ValueError, match="log_prob"):
         make(schemes.ResidualMPPI()).improve(lambda V: V.sum(dim=(-2, -1)), torch.zeros(1, T, NU, dtype=torch.float64),
                                              prior=torch.zeros(1, T, NU, dtype=torch.float64))
+
+
+def test_buffers_follow_the_default_dtype():
+    previous = torch.get_default_dtype()
+    torch.set_default_dtype(torch.float64)
+    try:
+        ctrl = MPPI(horizon=T, action_dim=NU, num_samples=K, sigma=0.3, temperature=0.5, action_low=-1.0,
+                    action_high=1.0)
+        ctrl.reset(2)
+    finally:
+        torch.set_default_dtype(previous)
+    assert ctrl.sigma.dtype == ctrl.action_low.dtype == ctrl.nominal.dtype == torch.float64
+    assert MPPI(horizon=T, action_dim=NU, num_samples=K, sigma=0.3, temperature=0.5).sigma.dtype == previous
+
+
+@pytest.mark.parametrize("convert", [lambda c: c.double(), lambda c: c.to(torch.float64)], ids=["double", "to"])
+@pytest.mark.parametrize("scheme", all_schemes(), ids=lambda s: type(s).__name__)
+def test_a_float32_controller_converted_to_float64_runs_in_float64(convert, scheme):
+    ctrl = make(scheme, dtype=torch.float32, action_low=-2.0, action_high=2.0)
+    U32 = torch.zeros(2, T, NU)
+    ctrl.improve(target_cost(torch.ones(2, NU)), U32, prior=prior_for(scheme, torch.ones(2, T, NU)))
+    convert(ctrl)
+    assert ctrl.sigma.dtype == ctrl.action_low.dtype == torch.float64
+    U = torch.zeros(2, T, NU, dtype=torch.float64)
+    U_next, info = ctrl.improve(target_cost(torch.ones(2, NU, dtype=torch.float64)), U,
+                                prior=prior_for(scheme, torch.ones(2, T, NU, dtype=torch.float64)))
+    assert U_next.dtype == info["samples"].dtype == torch.float64
+    with pytest.raises(ValueError, match="expected torch.float64"):
+        ctrl.improve(target_cost(torch.ones(2, NU)), U32, prior=prior_for(scheme, torch.ones(2, T, NU)))
+
+
+def test_non_float_dtype_is_rejected():
+    with pytest.raises(ValueError, match="floating-point"):
+        make(dtype=torch.int64)
+
+
+def test_all_invalid_problem_gives_zero_not_nan_gradients_to_the_prior():
+    def cost(V):
+        S = V.square().sum(dim=(-2, -1))
+        return torch.where(torch.arange(2)[:, None] == 0, float("nan"), S)  # every sample of problem 0 invalid
+
+    U_p = torch.randn(2, T, NU, dtype=torch.float64, requires_grad=True)
+    U_next, info = make(schemes.ProxPI(alpha=2.0)).improve(cost, torch.zeros(2, T, NU, dtype=torch.float64),
+                                                           prior=U_p, generator=torch.Generator().manual_seed(0))
+    U_next.square().sum().backward()
+    assert info["all_invalid"].tolist() == [True, False]
+    assert torch.isfinite(U_p.grad).all()
+    assert (U_p.grad[0] == 0).all() and U_p.grad[1].abs().sum() > 0
+
+
+def test_fine_tuning_a_prior_through_proxpi_survives_all_invalid_replans():
+    """A learning loop: the prior is a network, the loss is the task cost of ProxPI's update."""
+    torch.manual_seed(0)
+    prior = torch.nn.Linear(NU, T * NU).double()
+    ctrl = make(schemes.ProxPI(alpha=1.0))
+    observation = torch.randn(3, NU, dtype=torch.float64)
+    g = torch.Generator().manual_seed(1)
+    for step in range(6):
+        def cost(V):  # on even steps the model rejects every rollout of problem 1 (a simulator blow-up)
+            S = V.square().sum(dim=(-2, -1))
+            return S.masked_fill((torch.arange(3)[:, None] == 1) & (step % 2 == 0), float("nan"))
+
+        U_next, _ = ctrl.improve(cost, torch.zeros(3, T, NU, dtype=torch.float64),
+                                 prior=prior(observation).view(3, T, NU), generator=g)
+        prior.zero_grad()
+        U_next.square().sum().backward()
+        assert all(torch.isfinite(p.grad).all() for p in prior.parameters())
+        with torch.no_grad():  # plain SGD (torch.optim's first import costs seconds)
+            for p in prior.parameters():
+                p -= 1e-2 * p.grad
+    assert all(torch.isfinite(p).all() for p in prior.parameters())
