@@ -135,6 +135,17 @@ def test_spread_follows_the_controller_to_another_dtype():
     assert U_next.dtype == torch.float32
 
 
+def test_spread_follows_the_controller_to_its_device(device):
+    U, U_p, target = problem(16)
+    ctrl = make()
+    ctrl.improve(to_target(target), U, prior=U_p, generator=torch.Generator().manual_seed(17))
+    ctrl.to(device)
+    assert ctrl.scheme.spread.device.type == ctrl.scheme.base_sigma.device.type == device.type
+    U_next, _ = ctrl.improve(to_target(target.to(device)), U.to(device), prior=U_p.to(device),
+                             generator=torch.Generator(device=device).manual_seed(18))
+    assert U_next.device.type == device.type and ctrl.scheme.spread.device.type == device.type
+
+
 @pytest.mark.parametrize("kwargs, fragment", [
     ({"elite_fraction": 0.0}, "elite_fraction"), ({"min_std_fraction": 0.0}, "min_std_fraction"),
     ({"min_std_fraction": 1.0, "max_std_fraction": 0.5}, "max_std_fraction"),
