@@ -3,7 +3,7 @@
 2D holonomic point robot, state (x, y, yaw), action (v_x, v_y, omega) in the body frame,
 K=64, T=20, nu=3. Prints milliseconds per update and per problem-update.
 
-    python benchmarks/bench_improve.py [--repeats 200] [--threads 2]
+    python benchmarks/bench_improve.py [--repeats 200] [--threads 2] [--noise spline]
 """
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ import time
 import torch
 
 from torch_proxpi import MPPI, schemes
+from torch_proxpi.noise import NOISE_KINDS
 
 K, T, NU, DT = 64, 20, 3, 0.1
 GOAL = torch.tensor([2.0, 1.0])
@@ -51,9 +52,9 @@ def seconds_per_call(fn, repeats: int) -> float:
     return (time.perf_counter() - start) / repeats
 
 
-def time_torch_proxpi(batch: int, compiled: bool, repeats: int) -> float:
+def time_torch_proxpi(batch: int, compiled: bool, repeats: int, noise: str) -> float:
     ctrl = MPPI(horizon=T, action_dim=NU, num_samples=K, sigma=0.15, temperature=0.1,
-                scheme=schemes.ProxPI(alpha=2.0), action_low=-1.0, action_high=1.0)
+                scheme=schemes.ProxPI(alpha=2.0), action_low=-1.0, action_high=1.0, noise=noise)
     state = torch.zeros(batch, 3)
     nominal = torch.zeros(batch, T, NU)
     prior = torch.full((batch, T, NU), 0.3)
@@ -75,16 +76,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=200)
     parser.add_argument("--threads", type=int, default=torch.get_num_threads())
+    parser.add_argument("--noise", choices=NOISE_KINDS, default="gaussian", help="torch_proxpi's sampling noise")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
 
     reference = time_pytorch_mppi(args.repeats)
-    print(f"K={K} T={T} nu={NU}, torch {torch.__version__}, {args.threads} threads")
+    print(f"K={K} T={T} nu={NU}, torch {torch.__version__}, {args.threads} threads, noise={args.noise}")
     print(f"{'controller':<34}{'ms/update':>12}{'ms/problem':>12}{'vs ref B=1':>12}")
     print(f"{'pytorch_mppi.MPPI.command B=1':<34}{1e3 * reference:>12.3f}{1e3 * reference:>12.3f}{1.0:>12.1f}")
     for compiled in (False, True):
         for batch in (1, 50):
-            seconds = time_torch_proxpi(batch, compiled, args.repeats)
+            seconds = time_torch_proxpi(batch, compiled, args.repeats, args.noise)
             name = f"torch_proxpi ProxPI {'compiled' if compiled else 'eager'} B={batch}"
             per_problem = seconds / batch
             print(f"{name:<34}{1e3 * seconds:>12.3f}{1e3 * per_problem:>12.3f}{reference / per_problem:>12.1f}")

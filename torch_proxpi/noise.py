@@ -79,8 +79,9 @@ class SplineNoise:
         knots = standard_normal((batch, samples, self.knots, action_dim), generator, dtype, device)
         left, w = knot_brackets(horizon, self.knots, dtype, device)
         right = (left + 1).clamp(max=self.knots - 1)
-        # Elementwise, not a matrix product: a problem's noise is bit-identical whatever shares its batch.
-        return knots[:, :, left] * (1.0 - w)[:, None] + knots[:, :, right] * w[:, None]
+        # Elementwise, not a matrix product: a problem's noise is bit-identical whatever shares its batch
+        # (index_select: about twice as fast as advanced indexing here).
+        return knots.index_select(2, left) * (1.0 - w)[:, None] + knots.index_select(2, right) * w[:, None]
 
 
 NOISE_KINDS = ("gaussian", "single_instance", "spline")
