@@ -43,8 +43,8 @@ def make_mppi(cfg: DictConfig, task: Task, num_samples: int, sigma: torch.Tensor
               rollout_cost, scheme: Scheme | None = None) -> MPPI:
     low, high = task.action_bounds()
     return MPPI(horizon=cfg.controller.T, action_dim=task.action_dim, num_samples=num_samples, sigma=sigma,
-                temperature=temperature, scheme=scheme, noise=cfg.controller.noise, action_low=low,
-                action_high=high, rollout_cost=rollout_cost)
+                temperature=temperature, scheme=scheme, noise=cfg.controller.noise, noise_knots=cfg.controller.knots,
+                action_low=low, action_high=high, rollout_cost=rollout_cost)
 
 
 def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, task_cost: TaskCost) -> Prior:
