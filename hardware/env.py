@@ -1,0 +1,258 @@
+"""``FR3Env``: the Franka FR3 behind the Env API of the simulated tasks.
+
+Its state is the MuJoCo full-physics state of Menagerie's FR3 ([time, q(7), dq(7)], 15 numbers,
+``mj_stateSize(model, mjSTATE_FULLPHYSICS)`` of fr3.xml / scene.xml), built from the robot's
+measurements, so the planning model, the cost and the prior cannot tell the robot from the
+simulator. An action is a joint-position target [1, 7] for one control period: it is checked
+against the workspace, handed to the servo loop (interpolated to 1 kHz, safety-filtered, watched
+by the deadline watchdog) and ``step`` returns at the next control-period boundary.
+"""
+from __future__ import annotations
+
+import logging
+import signal
+import sys
+import threading
+import time
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+from torch import Tensor
+
+from torch_proxpi.hardware.backend import RobotBackend, RobotStopped
+from torch_proxpi.hardware.limits import JointLimits, fr3_limits
+from torch_proxpi.hardware.servo import ServoLoop
+from torch_proxpi.hardware.timing import timing_summary
+from torch_proxpi.hardware.trace import EpisodeTrace
+from torch_proxpi.hardware.workspace import FLANGE_SITE, FR3Kinematics, Workspace
+
+log = logging.getLogger("torch_proxpi.hardware")
+
+STATE_DIM = 15  # [time, q(7), dq(7)]
+SIGINT_REASON = "Ctrl-C (SIGINT)"
+_GIL_SWITCH_INTERVAL = 2e-4  # s; the default 5 ms would let the planner thread starve the 1 kHz loop
+_HOMING_TIMEOUT = 30.0  # s of robot time for the move to start_q
+
+
+def _scene_schedule(scene) -> list[tuple[float, object]]:
+    """A scene, or [(t_start, scene), ...] from t = 0 on, sorted by start time."""
+    if isinstance(scene, Sequence) and not isinstance(scene, (str, bytes)):
+        schedule = [(float(t), s) for t, s in scene]
+        times = [t for t, _ in schedule]
+        if not schedule or times[0] != 0.0 or times != sorted(times):
+            raise ValueError(f"scene schedule: expected [(0.0, scene), (t1, scene), ...] with increasing "
+                             f"start times, got start times {times}")
+        return schedule
+    return [(0.0, scene)]
+
+
+class FR3Env:
+    """One robot (batch size 1). ``scene``: the task's Scene, or a schedule [(t_start, Scene), ...]
+    (the target switch); ``start_q``: where each episode starts, reached through the safety layer
+    when the arm is elsewhere; ``deadline``: the watchdog's limit on the time without a new target
+    (default 1.5 control periods); ``max_stale``: seconds without a new robot state before the loop
+    declares the robot's controller stalled and stops; ``report_every``: seconds between rate
+    reports in the log."""
+
+    action_dim = 7
+    state_dim = STATE_DIM
+
+    def __init__(self, backend: RobotBackend, scene, control_dt: float, *,
+                 limits: JointLimits | None = None, workspace: Workspace = Workspace(),
+                 ee_site: str = FLANGE_SITE, start_q: Sequence[float] | None = None,
+                 deadline: float | None = None, max_recoveries: int = 3, max_stale: float = 0.02,
+                 report_every: float = 1.0):
+        self.backend = backend
+        self.limits = limits or fr3_limits()
+        self.workspace = workspace
+        self.control_dt = float(control_dt)
+        self._schedule = _scene_schedule(scene)
+        self._kinematics = FR3Kinematics(ee_site)
+        self._start_q = None if start_q is None else np.asarray(start_q, dtype=np.float64)
+        if self._start_q is not None:
+            reason = workspace.violation(self._start_q, self.limits, self._kinematics)
+            if reason is not None:
+                raise ValueError(f"start_q: {reason}")
+        self._loop = ServoLoop(backend, self.limits, self.control_dt, deadline, max_recoveries, max_stale)
+        self.report_every = report_every
+        self._connected = False
+        self._previous_sigint = None
+        self._previous_switch = None
+        self._records: list[dict] = []
+        self._t0 = 0.0  # robot time at the episode's start
+
+    # --- Env API ------------------------------------------------------------------------------
+    @property
+    def batch_size(self) -> int:
+        return 1
+
+    @property
+    def scene(self):
+        """The scene in force now (a schedule switches it at its start times)."""
+        t = self._records[-1]["time"] if self._records else 0.0
+        return [s for start, s in self._schedule if start <= t + 1e-9][-1]
+
+    def reset(self) -> Tensor:
+        """Connect (first time), take over the arm at rest, move it to ``start_q`` if given, and start
+        an episode. Raises ConnectionFailed / RobotNotReady with the reason; nothing moves then."""
+        if self._loop.running:
+            self._loop.shutdown("reset")
+        if not self._connected:
+            self.backend.connect()
+            self._connected = True
+        state = self._loop.start()
+        self._install_handlers()
+        if self._start_q is not None and np.max(np.abs(state.q - self._start_q)) > 1e-3:
+            state = self._home()
+        self._t0 = state.time
+        self._rejected_reason = None
+        self._records = [self._record(state, self._loop.filter.position, plan_s=0.0, missed=False, rejected=False)]
+        self._last_return = time.perf_counter()
+        self._step_calls: list[float] = []
+        self._report_at = self._last_return + self.report_every
+        self._report_from = 0
+        return self.state()
+
+    def step(self, action: Tensor) -> Tensor:
+        if not self._records:
+            raise RuntimeError("step: expected reset() before the first step")
+        if tuple(action.shape) != (1, 7):
+            raise ValueError(f"action: expected a joint-position target of shape [1, 7], got {tuple(action.shape)}")
+        called = time.perf_counter()
+        self._step_calls.append(called)
+        target = action.detach().to("cpu", torch.float64).numpy()[0]
+        reason = self.workspace.violation(target, self.limits, self._kinematics)
+        misses_before = len(self._loop.missed_deadlines)
+        try:
+            self._loop.publish(None if reason else target)
+            state = self._loop.wait_for_boundary()
+        except RobotStopped as stopped:
+            self._log_events()
+            self._release_handlers()
+            if stopped.reason == SIGINT_REASON:
+                raise KeyboardInterrupt(SIGINT_REASON) from stopped
+            raise
+        if reason and reason != self._rejected_reason:
+            log.warning("target rejected, holding position: %s", reason)
+        self._rejected_reason = reason
+        missed = len(self._loop.missed_deadlines) > misses_before
+        self._records.append(self._record(state, self._loop.filter.position, called - self._last_return,
+                                          missed, reason is not None))
+        self._log_events()
+        self._last_return = time.perf_counter()
+        if self._last_return >= self._report_at:
+            self._report()
+        return self.state()
+
+    def state(self) -> Tensor:
+        if not self._records:
+            raise RuntimeError("state: expected reset() first")
+        return torch.from_numpy(self._records[-1]["state"][None].copy()).to(torch.get_default_dtype())
+
+    def collided(self) -> Tensor:
+        return torch.tensor([any(r["collision"] for r in self._records)])
+
+    def trace(self) -> EpisodeTrace:
+        if not self._records:
+            raise RuntimeError("trace: expected reset() first")
+        dtype = torch.get_default_dtype()
+
+        def stack(key, kind=dtype):
+            return torch.from_numpy(np.stack([np.asarray(r[key]) for r in self._records])[None].copy()).to(kind)
+
+        hits = [i for i, r in enumerate(self._records) if r["collision"]]
+        return EpisodeTrace(
+            states=stack("state"),
+            signals={"ee_pos": stack("ee_pos"), "ee_quat": stack("ee_quat"), "q_command": stack("q_command"),
+                     "plan_s": stack("plan_s"), "deadline_missed": stack("missed", torch.bool),
+                     "target_rejected": stack("rejected", torch.bool)},
+            collided=torch.tensor([bool(hits)]),
+            collision_step=torch.tensor([hits[0] if hits else -1], dtype=torch.long))
+
+    def timing(self) -> dict:
+        """Servo rate and jitter, planning rate, deadline misses and safety events of the episode,
+        for the results file."""
+        loop = self._loop
+        plans = [r["plan_s"] for r in self._records[1:]]
+        return timing_summary(
+            tick_starts=loop.tick_starts, period=self.backend.period, step_calls=self._step_calls,
+            plan_s=plans, deadline=loop.deadline_ticks * self.backend.period, realtime=self.backend.realtime,
+            missed_deadlines=len(loop.missed_deadlines), held_s=loop.held_ticks * self.backend.period,
+            rejected_targets=sum(r["rejected"] for r in self._records), recoveries=loop.recoveries,
+            stale_states=loop.stale_ticks, stop_reason=loop.stop_reason)
+
+    def close(self) -> None:
+        """Brake to rest and release the robot (safe to call twice)."""
+        self._loop.shutdown("closed")
+        self._log_events()
+        self._release_handlers()
+
+    # --- internals ----------------------------------------------------------------------------
+    def _record(self, state, q_command, plan_s, missed, rejected) -> dict:
+        pos, quat = self._kinematics.pose(state.q)
+        t = state.time - self._t0
+        return {"time": t, "state": np.concatenate(([t], state.q, state.dq)), "ee_pos": pos, "ee_quat": quat,
+                "q_command": q_command, "plan_s": plan_s, "missed": missed, "rejected": rejected,
+                "collision": state.collision}
+
+    def _home(self):
+        """Move to start_q through the servo loop and its safety filter, then settle at rest."""
+        loop, state = self._loop, self._loop.state
+        t_end = state.time + _HOMING_TIMEOUT
+        log.info("moving the arm to the episode's start configuration")
+        while state.time < t_end:
+            loop.publish(self._start_q)
+            state = loop.wait_for_boundary()
+            if loop.filter.at_rest and np.max(np.abs(loop.filter.position - self._start_q)) < 1e-6:
+                return state
+        loop.shutdown("homing timed out")
+        raise RobotStopped(f"the arm did not reach start_q within {_HOMING_TIMEOUT} s (last measured q "
+                           f"{np.round(state.q, 4).tolist()})")
+
+    def _install_handlers(self) -> None:
+        if threading.current_thread() is not threading.main_thread():
+            return  # signals reach the main thread only; its owner handles Ctrl-C there
+        if self._previous_sigint is None:
+            self._previous_sigint = signal.signal(signal.SIGINT, self._on_sigint)
+        if self.backend.realtime and self._previous_switch is None:
+            self._previous_switch = sys.getswitchinterval()
+            sys.setswitchinterval(_GIL_SWITCH_INTERVAL)
+
+    def _release_handlers(self) -> None:
+        if self._previous_sigint is not None:
+            signal.signal(signal.SIGINT, self._previous_sigint)
+            self._previous_sigint = None
+        if self._previous_switch is not None:
+            sys.setswitchinterval(self._previous_switch)
+            self._previous_switch = None
+
+    def _on_sigint(self, signum, frame) -> None:
+        log.warning("Ctrl-C: braking the arm to rest, then stopping")
+        self._loop.request_stop(SIGINT_REASON)
+        if self.backend.realtime:  # the servo thread brakes on its own; the planner may unwind now
+            raise KeyboardInterrupt(SIGINT_REASON)
+        # lock-step: the robot only moves inside step(), which brakes, stops and raises there
+
+    def _log_events(self) -> None:
+        events = self._loop.events
+        while events:
+            e = events.popleft()
+            getattr(log, e.level)("t=%.3f s: %s", e.time - self._t0, e.message)
+
+    def _report(self) -> None:
+        """One line per report_every seconds: servo rate, planning rate, misses since the last line."""
+        loop = self._loop
+        calls = self._step_calls[self._report_from:]
+        ticks = loop.tick_starts[-1000:]
+        servo = (len(ticks) - 1) / (ticks[-1] - ticks[0]) if len(ticks) > 1 else float("nan")
+        planning = (len(calls) - 1) / (calls[-1] - calls[0]) if len(calls) > 1 else float("nan")
+        plans = [r["plan_s"] for r in self._records[-len(calls):]] if calls else [float("nan")]
+        misses = sum(r["missed"] for r in self._records[-len(calls):]) if calls else 0
+        late = sum(p > loop.deadline_ticks * self.backend.period for p in plans)
+        log.info("servo %s | planner %.1f Hz (target %.0f Hz), plan time median %.1f ms, max %.1f ms | "
+                 "%d missed deadlines%s", f"{servo:.0f} Hz" if self.backend.realtime else "lock-step",
+                 planning, 1.0 / self.control_dt, 1e3 * float(np.median(plans)), 1e3 * max(plans), misses,
+                 "" if self.backend.realtime else f" ({late} plans slower than the deadline)")
+        self._report_from = len(self._step_calls)
+        self._report_at = time.perf_counter() + self.report_every

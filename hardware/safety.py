@@ -1,0 +1,232 @@
+"""The safety filter every joint command passes before it reaches a backend.
+
+Backends accept only :class:`SafeTarget` objects, and only :class:`SafetyFilter` can make one, so no
+controller output (NaN, inf, 1e9, a jump across the workspace) can reach the robot unfiltered.
+
+The filter works on the commanded signal at the servo rate (1 kHz), like libfranka's rate limiter,
+but keeps every limit exactly, not just approximately: each tick it picks the acceleration closest
+to the one that tracks the reference, among those that keep jerk and acceleration within bounds
+*and* leave a braking manoeuvre (jerk down to full deceleration, hold it until stopped) that stays
+inside the position box and under Franka's position-dependent velocity limits. Braking from the
+next state is always the continuation of the braking manoeuvre checked one tick earlier, so a safe
+choice exists at every tick once the filter starts at rest inside the box.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from torch_proxpi.hardware.limits import LIMIT_EPS, SERVO_DT, JointLimits
+
+_TOKEN = object()
+_BISECTIONS = 12  # resolution (hi - lo) / 4096 of the safe acceleration bound
+# Reference tracking: time-optimal approach (deceleration a fraction of the limit, leaving room for
+# the jerk-limited end of it) far from the reference, a critically damped PD of bandwidth omega near
+# it, so the jerk limit is not hit in small corrections (a deadbeat law chatters around the target).
+_TRACKING_DECELERATION = 0.5
+_TRACKING_BANDWIDTH = 40.0  # rad/s
+
+
+class SafeTarget:
+    """A joint position (and velocity) command that passed the safety filter; read-only."""
+
+    __slots__ = ("q", "dq")
+
+    def __init__(self, q: np.ndarray, dq: np.ndarray, *, _token: object = None):
+        if _token is not _TOKEN:
+            raise TypeError("SafeTarget: only SafetyFilter.step makes safe targets; pass commands through it")
+        q, dq = np.array(q, dtype=np.float64), np.array(dq, dtype=np.float64)
+        q.flags.writeable = False
+        dq.flags.writeable = False
+        object.__setattr__(self, "q", q)
+        object.__setattr__(self, "dq", dq)
+
+    def __setattr__(self, name, value):
+        raise AttributeError("SafeTarget is read-only")
+
+
+def require_safe(target: object) -> SafeTarget:
+    """What a backend calls on every command it is handed: anything but a SafeTarget is refused."""
+    if not isinstance(target, SafeTarget):
+        raise TypeError(f"command: expected a SafeTarget from SafetyFilter.step, got {type(target).__name__}")
+    return target
+
+
+class SafetyFilter:
+    """Turns any reference into a command sequence within the FR3's position, velocity,
+    acceleration and jerk limits, one servo tick (``dt``) at a time.
+
+    ``reset(q)`` starts it at rest at the measured position; ``step(reference)`` returns the next
+    command; ``hold()`` brakes to a stop where the arm is. Non-finite references are held, never
+    passed on.
+    """
+
+    def __init__(self, limits: JointLimits, dt: float = SERVO_DT):
+        if not 0.0 < dt <= 0.01:
+            raise ValueError(f"dt: expected a servo period in (0, 0.01] s, got {dt!r}")
+        self.limits = limits
+        self.dt = float(dt)
+        for edge in (limits.box_low, limits.box_high):
+            low, high = limits.velocity_bounds(edge)
+            if np.any(low >= 0.0) or np.any(high <= 0.0):
+                raise ValueError(f"position_margin {limits.position_margin}: too small, the FR3 velocity "
+                                 f"limits at the box edge {edge.round(4).tolist()} leave no motion")
+        # Per-joint constants as Python floats: on 7 joints scalar math is several times faster than
+        # numpy, and the servo loop runs this 1000 times a second.
+        self._acc = limits.acceleration.tolist()
+        self._jerk_step = (limits.jerk * self.dt).tolist()  # largest acceleration change per tick
+        self._ramp_ticks = int(np.ceil(np.max(2.0 * limits.acceleration / (limits.jerk * self.dt))))
+        self._gain = limits.curve_gain.tolist()
+        self._offset = (limits.curve_offset + LIMIT_EPS).tolist()
+        self._vmax = (limits.velocity - LIMIT_EPS).tolist()
+        self._box_low, self._box_high = limits.box_low.tolist(), limits.box_high.tolist()
+        self._curve_lower, self._curve_upper = limits.curve_lower.tolist(), limits.curve_upper.tolist()
+        self._p: list[float] | None = None
+        self._v: list[float] = []
+        self._a: list[float] = []
+        self.rejected = 0  # non-finite references held
+        self.infeasible = 0  # joint-ticks without a safe acceleration (never expected; counted, then braked)
+
+    # --- state -------------------------------------------------------------------------------
+    def reset(self, q: np.ndarray) -> None:
+        """Start at rest at the measured joint positions ``q``; refuses a start outside the box."""
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape != (7,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"measured joint positions: expected 7 finite numbers, got {q!r}")
+        outside = np.flatnonzero((q < self.limits.box_low) | (q > self.limits.box_high))
+        if outside.size:
+            i = int(outside[0])
+            raise ValueError(
+                f"joint {i + 1} is at {q[i]:.4f} rad, outside the commandable range "
+                f"[{self.limits.box_low[i]:.4f}, {self.limits.box_high[i]:.4f}] (hard limits less "
+                f"{self.limits.position_margin} rad); move it inside by hand (guiding mode) before starting")
+        self._p, self._v, self._a = q.tolist(), [0.0] * 7, [0.0] * 7
+
+    @property
+    def position(self) -> np.ndarray:
+        """The last commanded joint positions."""
+        self._require_reset()
+        return np.array(self._p)
+
+    @property
+    def at_rest(self) -> bool:
+        self._require_reset()
+        return all(abs(v) < 1e-9 for v in self._v) and all(abs(a) < 1e-9 for a in self._a)
+
+    def hold(self) -> SafeTarget:
+        """Brake towards a stop at the current commanded position."""
+        self._require_reset()
+        return self.step(self._p)
+
+    # --- one tick ----------------------------------------------------------------------------
+    def step(self, reference) -> SafeTarget:
+        self._require_reset()
+        r = np.asarray(reference, dtype=np.float64)
+        if r.shape != (7,):
+            raise ValueError(f"reference: expected 7 joint positions, got shape {r.shape}")
+        if not np.all(np.isfinite(r)):
+            self.rejected += 1
+            r = np.array(self._p)
+        desired = self._tracking_acceleration(r)
+        dt = self.dt
+        for i in range(7):
+            a = self._choose_acceleration(i, desired[i])
+            self._v[i] += a * dt
+            self._p[i] += self._v[i] * dt
+            self._a[i] = a
+        return SafeTarget(self._p, self._v, _token=_TOKEN)
+
+    def _tracking_acceleration(self, reference: np.ndarray) -> list[float]:
+        """Accelerations [7] that close the gap to the reference (clipped to the box) without overshoot."""
+        lim = self.limits
+        p, v = np.array(self._p), np.array(self._v)
+        e = np.clip(reference, lim.box_low, lim.box_high) - p
+        speed = np.minimum(0.5 * _TRACKING_BANDWIDTH * np.abs(e),
+                           np.sqrt(2.0 * _TRACKING_DECELERATION * lim.acceleration * np.abs(e)))
+        low, high = lim.velocity_bounds(p)
+        v_des = np.clip(np.copysign(speed, e), low, high)
+        return (2.0 * _TRACKING_BANDWIDTH * (v_des - v)).tolist()
+
+    def _choose_acceleration(self, i: int, desired: float) -> float:
+        """The jerk-reachable acceleration of joint ``i`` closest to ``desired`` that still leaves a
+        safe stop in both directions (the joints do not couple).
+
+        Braking in + (``lo``) is safe in + by the invariant, braking in - (``hi``) in -; when the wanted
+        acceleration is unsafe on one side, bisection finds the boundary between it and that side's
+        braking choice.
+        """
+        lo = max(self._a[i] - self._jerk_step[i], -self._acc[i])
+        hi = min(self._a[i] + self._jerk_step[i], self._acc[i])
+        wanted = min(max(desired, lo), hi)
+        up, down = self._stops(i, 1.0, wanted), self._stops(i, -1.0, wanted)
+        if up and down:
+            return wanted
+        if not up:  # the largest safe acceleration in [lo, wanted]
+            a = self._boundary(i, 1.0, safe=lo, unsafe=wanted)
+            fine = self._stops(i, -1.0, a)
+        else:  # the smallest safe acceleration in [wanted, hi]
+            a = self._boundary(i, -1.0, safe=hi, unsafe=wanted)
+            fine = self._stops(i, 1.0, a)
+        if not fine:
+            self.infeasible += 1
+            a = lo if self._v[i] >= 0.0 else hi
+        return a
+
+    def _boundary(self, i: int, side: float, safe: float, unsafe: float) -> float:
+        if not self._stops(i, side, safe):
+            return safe  # the caller's check of the other side decides; counted as infeasible there
+        for _ in range(_BISECTIONS):
+            mid = 0.5 * (safe + unsafe)
+            if self._stops(i, side, mid):
+                safe = mid
+            else:
+                unsafe = mid
+        return safe
+
+    def _stops(self, i: int, side: float, a: float) -> bool:
+        """Would commanding acceleration ``a`` on joint ``i`` now leave a stop in direction ``side``
+        (+1 / -1) inside the box and under the position-dependent velocity limit at every tick?
+
+        The - direction is the + direction mirrored (p, v, a, box and curve negated).
+        """
+        dt, acc, jerk_step = self.dt, self._acc[i], self._jerk_step[i]
+        gain, offset, vmax = self._gain[i], self._offset[i], self._vmax[i]
+        box_end = self._box_high[i] if side > 0 else -self._box_low[i]
+        curve_end = self._curve_upper[i] if side > 0 else -self._curve_lower[i]
+        v = side * (self._v[i] + a * dt)
+        p = side * self._p[i] + v * dt
+        a = side * a
+        # Quick sufficient test (most ticks, far from the limits): no point of the stop is faster than
+        # v_peak nor further than p_end, and the curve is lowest at p_end.
+        v_peak = max(v, 0.0) + max(a, 0.0) * dt * self._ramp_ticks
+        p_end = p + v_peak * dt * (self._ramp_ticks + 1) + v_peak * v_peak / (2.0 * acc)
+        if p_end <= box_end and v_peak <= vmax and \
+                v_peak <= math.sqrt(max(0.0, gain * (curve_end - p_end))) - offset:
+            return True
+        for tick in range(self._ramp_ticks + 1):  # the next state, then jerk down to -acc
+            if tick:
+                a = max(a - jerk_step, -acc)
+                v += a * dt
+                p += v * dt
+            if p > box_end:
+                return False
+            if v > 0.0 and v > min(vmax, math.sqrt(max(0.0, gain * (curve_end - p))) - offset):
+                return False
+            if v <= 0.0 and a <= 0.0:
+                return True  # no further motion in +
+        # Then constant -acc: the discrete path lies under the continuous parabola from (p, v), and on
+        # that parabola the margin to the curve, as a function of the distance s left to the stop, is
+        # g(s) = sqrt(K (s + d0)) - offset - sqrt(2 acc s): decreasing, or (K > 2 acc) decreasing then
+        # increasing from s* = 2 acc d0 / (K - 2 acc). Its minimum over [0, s_r] is at min(s_r, s*).
+        s_r = v * v / (2.0 * acc) if v > 0.0 else 0.0
+        p_stop = p + s_r
+        d0 = curve_end - p_stop
+        if p_stop > box_end or d0 < 0.0:
+            return False
+        s = min(s_r, 2.0 * acc * d0 / (gain - 2.0 * acc)) if gain > 2.0 * acc else s_r
+        return s_r == 0.0 or math.sqrt(gain * (s + d0)) - offset - math.sqrt(2.0 * acc * s) >= 0.0
+
+    def _require_reset(self) -> None:
+        if self._p is None:
+            raise RuntimeError("SafetyFilter: expected reset(q) with the measured joint positions first")
