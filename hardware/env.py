@@ -107,6 +107,7 @@ class FR3Env:
             state = self._home()
         self._t0 = state.time
         self._rejected_reason = None
+        self._misses_seen = 0
         self._records = [self._record(state, self._loop.filter.position, plan_s=0.0, missed=False, rejected=False)]
         self._last_return = time.perf_counter()
         self._step_calls: list[float] = []
@@ -123,7 +124,6 @@ class FR3Env:
         self._step_calls.append(called)
         target = action.detach().to("cpu", torch.float64).numpy()[0]
         reason = self.workspace.violation(target, self.limits, self._kinematics)
-        misses_before = len(self._loop.missed_deadlines)
         try:
             self._loop.publish(None if reason else target)
             state = self._loop.wait_for_boundary()
@@ -136,7 +136,8 @@ class FR3Env:
         if reason and reason != self._rejected_reason:
             log.warning("target rejected, holding position: %s", reason)
         self._rejected_reason = reason
-        missed = len(self._loop.missed_deadlines) > misses_before
+        missed = len(self._loop.missed_deadlines) > self._misses_seen  # since the last step returned
+        self._misses_seen = len(self._loop.missed_deadlines)
         self._records.append(self._record(state, self._loop.filter.position, called - self._last_return,
                                           missed, reason is not None))
         self._log_events()

@@ -7,7 +7,6 @@ Every command that reaches the fake is kept in ``commands`` so tests can check a
 """
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -44,11 +43,10 @@ class FakeBackend:
         self._history: list[RobotState] = []
         self._error = None
         self._failed_recoveries_left = faults.failed_recoveries
-        self._t0 = 0.0
 
     @property
     def tick(self) -> int:
-        """Control cycles the robot has run (one per command, or per wall period when realtime)."""
+        """Control cycles the robot has run: one per command (``realtime`` only makes the loop pace them)."""
         return len(self._history) - 1
 
     def connect(self) -> None:
@@ -56,15 +54,14 @@ class FakeBackend:
             raise ConnectionFailed(f"fake robot: {self.faults.connect_error}")
         self.connected = True
         self._error = self.faults.error_at_start
-        self._t0 = time.perf_counter()
         self._history = [RobotState(0.0, self.initial_q.copy(), np.zeros(7), 0, self._error)]
 
     def read_state(self) -> RobotState:
         tick = self.tick
         if self.faults.stall_from is not None and tick >= self.faults.stall_from:
             return self._history[min(self.faults.stall_from, tick)]
-        if tick in self.faults.dropped_states:
-            return self._history[max(tick - 1, 0)]
+        while tick > 0 and tick in self.faults.dropped_states:  # the last message that arrived
+            tick -= 1
         age = self.faults.late_states.get(tick, 0)
         return self._history[max(tick - age, 0)]
 

@@ -58,8 +58,8 @@ class SafetyFilter:
     acceleration and jerk limits, one servo tick (``dt``) at a time.
 
     ``reset(q)`` starts it at rest at the measured position; ``step(reference)`` returns the next
-    command; ``hold()`` brakes to a stop where the arm is. Non-finite references are held, never
-    passed on.
+    command; ``hold()`` brakes to rest without turning back. Non-finite references are held the
+    same way, never passed on.
     """
 
     def __init__(self, limits: JointLimits, dt: float = SERVO_DT):
@@ -83,6 +83,7 @@ class SafetyFilter:
         self._box_low, self._box_high = limits.box_low.tolist(), limits.box_high.tolist()
         self._curve_lower, self._curve_upper = limits.curve_lower.tolist(), limits.curve_upper.tolist()
         self._p: list[float] | None = None
+        self._hold_at: np.ndarray | None = None  # where hold() (or a non-finite reference) stops
         self._v: list[float] = []
         self._a: list[float] = []
         self.rejected = 0  # non-finite references held
@@ -102,6 +103,7 @@ class SafetyFilter:
                 f"[{self.limits.box_low[i]:.4f}, {self.limits.box_high[i]:.4f}] (hard limits less "
                 f"{self.limits.position_margin} rad); move it inside by hand (guiding mode) before starting")
         self._p, self._v, self._a = q.tolist(), [0.0] * 7, [0.0] * 7
+        self._hold_at = None
 
     @property
     def position(self) -> np.ndarray:
@@ -111,23 +113,38 @@ class SafetyFilter:
 
     @property
     def at_rest(self) -> bool:
+        """Commanded speed below 1e-6 rad/s (far below the FR3's encoder noise) and no acceleration."""
         self._require_reset()
-        return all(abs(v) < 1e-9 for v in self._v) and all(abs(a) < 1e-9 for a in self._a)
+        return all(abs(v) < 1e-6 for v in self._v) and all(abs(a) < 1e-3 for a in self._a)
+
+    def stopping_point(self) -> np.ndarray:
+        """Where braking now at the full deceleration, after the jerk-limited ramp to it, brings the
+        commanded motion to rest: the reference that stops the arm without turning it back."""
+        self._require_reset()
+        p, v = np.array(self._p), np.array(self._v)
+        return p + v * np.abs(v) / (2.0 * self.limits.acceleration) + v * self._ramp_ticks * self.dt
 
     def hold(self) -> SafeTarget:
-        """Brake towards a stop at the current commanded position."""
+        """Brake to rest (at the stopping point) and stay there."""
         self._require_reset()
-        return self.step(self._p)
+        if self._hold_at is None:
+            self._hold_at = self.stopping_point()
+        return self._step(self._hold_at)
 
     # --- one tick ----------------------------------------------------------------------------
     def step(self, reference) -> SafeTarget:
+        """The next command towards ``reference`` [7]; a non-finite one is held instead."""
         self._require_reset()
         r = np.asarray(reference, dtype=np.float64)
         if r.shape != (7,):
             raise ValueError(f"reference: expected 7 joint positions, got shape {r.shape}")
         if not np.all(np.isfinite(r)):
             self.rejected += 1
-            r = np.array(self._p)
+            return self.hold()
+        self._hold_at = None
+        return self._step(r)
+
+    def _step(self, r: np.ndarray) -> SafeTarget:
         desired = self._tracking_acceleration(r)
         dt = self.dt
         for i in range(7):

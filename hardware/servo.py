@@ -89,7 +89,7 @@ class ServoLoop:
             raise RobotNotReady(f"{self.backend.name}: {error}") from error
         self.state = state
         self._last_seq = None  # the first tick's message counts as new even in lock-step
-        self._hold_here(self.filter.position)
+        self._hold_here()
         if self.backend.realtime:
             # Not a daemon: if the main thread ends without closing the env, this thread notices
             # (see _run), brakes the arm to rest and stops the backend before the process exits.
@@ -111,7 +111,7 @@ class ServoLoop:
             if self._braking is not None:
                 return  # stopping: targets no longer count
             if q is None:
-                self._hold_here(self.filter.position)
+                self._hold_here()
                 return
             start = self._reference()
             self._segment = (start, np.asarray(q, dtype=np.float64), self.tick, end)
@@ -130,6 +130,9 @@ class ServoLoop:
             elif not self._cond.wait_for(lambda: self.tick >= boundary or self._stopped, timeout):
                 self._fail(f"servo loop made no progress for {timeout} s")
             self._require_running()
+            state = self.backend.read_state()  # the message after the period's last command
+            if state.error is None and state.seq != self._last_seq:
+                self.state = state
             return self.state
 
     def request_stop(self, reason: str) -> None:
@@ -142,7 +145,7 @@ class ServoLoop:
         with self._cond:
             if self.state is None or self._stopped:
                 return
-            self._braking = reason
+            self.request_stop(reason)
             if self._thread is None:
                 self._brake_and_stop()
         if self._thread is not None:
@@ -177,7 +180,7 @@ class ServoLoop:
                 self.missed_deadlines.append((self.state.time, waited))
                 self._event("warning", f"planner missed its deadline: no target for {waited * 1e3:.0f} ms "
                                        f"(deadline {self.deadline_ticks * self.backend.period * 1e3:.0f} ms); holding position")
-                self._hold_here(self.filter.position)
+                self._hold_here()
             if self._holding:
                 self.held_ticks += 1
             self.backend.command(self.filter.step(self._reference()))
@@ -192,7 +195,9 @@ class ServoLoop:
         w = min(1.0, (self.tick + 1 - t0) / max(1, t1 - t0))
         return start + (end - start) * w
 
-    def _hold_here(self, q: np.ndarray) -> None:
+    def _hold_here(self) -> None:
+        """Hold: brake to rest without turning back, and stay there."""
+        q = self.filter.stopping_point()
         self._segment = (q, q, self.tick, self.tick + 1)
         self._holding = True
 
@@ -216,7 +221,7 @@ class ServoLoop:
                         return
                     self.state = state
                     self._last_seq = state.seq
-                    self._hold_here(self.filter.position)
+                    self._hold_here()
                     self._event("warning", f"recovered (attempt {self.recoveries} of {self.max_recoveries}); "
                                            f"holding position until the next target")
                     return
@@ -231,7 +236,7 @@ class ServoLoop:
     def _brake_step(self) -> bool:
         """Once per tick while braking: True when at rest (or given up) and the backend is stopped."""
         if self._brake_ticks == 0:
-            self._hold_here(self.filter.position)
+            self._hold_here()
         if not (self.filter.at_rest or self._brake_ticks >= _BRAKE_TICKS or self._stopped):
             self._brake_ticks += 1
             return False

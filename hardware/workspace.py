@@ -10,6 +10,8 @@ import numpy as np
 from torch_proxpi.hardware.limits import JointLimits
 
 FLANGE_SITE = "attachment_site"  # Menagerie fr3.xml: the flange, 0.107 m past joint 7
+# A float32 action at a joint limit rounds up to 1e-7 rad past it: accepted (the filter clips).
+_LIMIT_ROUNDING = 1e-6  # rad
 
 
 class FR3Kinematics:
@@ -53,7 +55,7 @@ class Workspace:
         bad = np.flatnonzero(~np.isfinite(q))
         if bad.size:
             return f"joint target: joint {bad[0] + 1} is {q[bad[0]]}, expected a finite number"
-        out = np.flatnonzero((q < limits.q_min) | (q > limits.q_max))
+        out = np.flatnonzero((q < limits.q_min - _LIMIT_ROUNDING) | (q > limits.q_max + _LIMIT_ROUNDING))
         if out.size:
             i = out[0]
             return (f"joint target: joint {i + 1} = {q[i]:.6g} rad, outside the FR3 limits "
