@@ -35,8 +35,9 @@ def _import_franky():
 class FrankyBackend:
     """``host``: the FR3's FCI address (the robot's second network port, e.g. 172.16.0.2);
     ``realtime_kernel``: refuse to run without a real-time (PREEMPT_RT) kernel, as libfranka
-    recommends (False only for franky-sim); ``connect_timeout``: seconds to wait for the robot's
-    command port before giving up (libfranka alone would wait a minute)."""
+    recommends (False only for franky-sim); ``stiffness`` / ``damping``: joint impedance gains
+    (``damping=None``: franky's critical damping 2 sqrt(stiffness)); ``connect_timeout``: seconds to
+    wait for the robot's command port before giving up (libfranka alone would wait a minute)."""
 
     name = "franky"
     period = SERVO_DT
@@ -47,9 +48,9 @@ class FrankyBackend:
         self.host = host
         self.realtime_kernel = realtime_kernel
         self.stiffness = np.array(stiffness, dtype=np.float64)
-        self.damping = np.array(damping, dtype=np.float64)
+        self.damping = None if damping is None else np.array(damping, dtype=np.float64)
         for label, gains in (("stiffness", self.stiffness), ("damping", self.damping)):
-            if gains.shape != (7,) or not np.all(np.isfinite(gains)) or np.any(gains < 0.0):
+            if gains is not None and (gains.shape != (7,) or not np.all(np.isfinite(gains)) or np.any(gains < 0.0)):
                 raise ValueError(f"{label}: expected 7 finite gains >= 0, got {gains.tolist()}")
         self.connect_timeout = connect_timeout
         self._franky = None
