@@ -24,8 +24,8 @@ from torch_proxpi.hardware.backend import RobotBackend, RobotStopped
 from torch_proxpi.hardware.limits import JointLimits, fr3_limits
 from torch_proxpi.hardware.servo import ServoLoop
 from torch_proxpi.hardware.timing import timing_summary
-from torch_proxpi.hardware.trace import EpisodeTrace
 from torch_proxpi.hardware.workspace import FLANGE_SITE, FR3Kinematics, Workspace
+from torch_proxpi.tasks.base import Env, EpisodeTrace, Scene
 
 log = logging.getLogger("torch_proxpi.hardware")
 
@@ -35,19 +35,21 @@ _GIL_SWITCH_INTERVAL = 2e-4  # s; the default 5 ms would let the planner thread 
 _HOMING_TIMEOUT = 30.0  # s of robot time for the move to start_q
 
 
-def _scene_schedule(scene) -> list[tuple[float, object]]:
-    """A scene, or [(t_start, scene), ...] from t = 0 on, sorted by start time."""
-    if isinstance(scene, Sequence) and not isinstance(scene, (str, bytes)):
-        schedule = [(float(t), s) for t, s in scene]
-        times = [t for t, _ in schedule]
-        if not schedule or times[0] != 0.0 or times != sorted(times):
-            raise ValueError(f"scene schedule: expected [(0.0, scene), (t1, scene), ...] with increasing "
-                             f"start times, got start times {times}")
-        return schedule
-    return [(0.0, scene)]
+def _scene_schedule(scene) -> list[tuple[float, Scene]]:
+    """A scene, or [(t_start, scene), ...] from t = 0 on, sorted by start time; one problem each."""
+    schedule = [(0.0, scene)] if isinstance(scene, Scene) else [(float(t), s) for t, s in scene]
+    times = [t for t, _ in schedule]
+    if not schedule or times[0] != 0.0 or times != sorted(times):
+        raise ValueError(f"scene schedule: expected [(0.0, scene), (t1, scene), ...] with increasing "
+                         f"start times, got start times {times}")
+    for _, s in schedule:
+        if not isinstance(s, Scene):
+            raise ValueError(f"scene: expected a Scene of the task, got {type(s).__name__}")
+        s.check_batch(1)
+    return schedule
 
 
-class FR3Env:
+class FR3Env(Env):
     """One robot (batch size 1). ``scene``: the task's Scene, or a schedule [(t_start, Scene), ...]
     (the target switch); ``start_q``: where each episode starts, reached through the safety layer
     when the arm is elsewhere; ``deadline``: the watchdog's limit on the time without a new target
@@ -55,10 +57,9 @@ class FR3Env:
     declares the robot's controller stalled and stops; ``report_every``: seconds between rate
     reports in the log."""
 
-    action_dim = 7
     state_dim = STATE_DIM
 
-    def __init__(self, backend: RobotBackend, scene, control_dt: float, *,
+    def __init__(self, backend: RobotBackend, scene: Scene | Sequence[tuple[float, Scene]], control_dt: float, *,
                  limits: JointLimits | None = None, workspace: Workspace = Workspace(),
                  ee_site: str = FLANGE_SITE, start_q: Sequence[float] | None = None,
                  deadline: float | None = None, max_recoveries: int = 3, max_stale: float = 0.02,
@@ -88,7 +89,11 @@ class FR3Env:
         return 1
 
     @property
-    def scene(self):
+    def action_dim(self) -> int:
+        return 7
+
+    @property
+    def scene(self) -> Scene:
         """The scene in force now (a schedule switches it at its start times)."""
         t = self._records[-1]["time"] if self._records else 0.0
         return [s for start, s in self._schedule if start <= t + 1e-9][-1]
@@ -169,7 +174,8 @@ class FR3Env:
                      "plan_s": stack("plan_s"), "deadline_missed": stack("missed", torch.bool),
                      "target_rejected": stack("rejected", torch.bool)},
             collided=torch.tensor([bool(hits)]),
-            collision_step=torch.tensor([hits[0] if hits else -1], dtype=torch.long))
+            collision_step=torch.tensor([hits[0] if hits else -1], dtype=torch.long),
+            info=self.timing())
 
     def timing(self) -> dict:
         """Servo rate and jitter, planning rate, deadline misses and safety events of the episode,

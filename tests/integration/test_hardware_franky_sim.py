@@ -9,6 +9,7 @@ gains (600 Nm/rad on joints 1-4) went unstable there (joint 1 drifted 1.9 rad in
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -20,11 +21,22 @@ pytest.importorskip("franky_sim")
 from torch_proxpi.hardware.backend import ConnectionFailed  # noqa: E402
 from torch_proxpi.hardware.env import FR3Env  # noqa: E402
 from torch_proxpi.hardware.franky_backend import FrankyBackend  # noqa: E402
+from torch_proxpi.tasks.base import Scene  # noqa: E402
 
 pytestmark = pytest.mark.integration
 
 SERVER_START_TIMEOUT = 60.0  # s
 SIM_STIFFNESS = [200.0] * 7  # Nm/rad, see the module docstring
+
+
+@dataclass(frozen=True)
+class TargetScene(Scene):
+    """A stand-in for the FR3 task's scene: one end-effector target."""
+
+    goal_pos: torch.Tensor
+
+
+SCENE = TargetScene(torch.tensor([[0.5, 0.0, 0.336]]))
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +63,7 @@ def franky_sim_host():
 
 def test_a_short_joint_motion_through_franky_sim(franky_sim_host):
     backend = FrankyBackend(franky_sim_host, realtime_kernel=False, stiffness=SIM_STIFFNESS, damping=None)
-    env = FR3Env(backend, scene="scene", control_dt=0.02, max_stale=0.5)
+    env = FR3Env(backend, scene=SCENE, control_dt=0.02, max_stale=0.5)
     start = env.reset()[0, 1:8].double().numpy()
     target = start + np.array([0.25, 0.0, 0.0, 0.15, 0.0, 0.0, -0.2])
     goal = torch.tensor(target, dtype=torch.get_default_dtype())[None]

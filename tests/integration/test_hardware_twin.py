@@ -1,5 +1,7 @@
 """FR3Env on the MuJoCo twin: the state is Menagerie's full-physics state, the arm tracks its
 targets through the safety layer, and noise and latency look like a robot's."""
+from dataclasses import dataclass
+
 import mujoco
 import numpy as np
 import pytest
@@ -11,15 +13,26 @@ from torch_proxpi.hardware.limits import fr3_limits
 from torch_proxpi.hardware.safety import SafetyFilter
 from torch_proxpi.hardware.twin import MujocoTwinBackend
 from torch_proxpi.hardware.workspace import FR3Kinematics
+from torch_proxpi.tasks.base import Scene
 
 pytestmark = pytest.mark.integration
+
+
+@dataclass(frozen=True)
+class TargetScene(Scene):
+    """A stand-in for the FR3 task's scene: one end-effector target."""
+
+    goal_pos: torch.Tensor
+
+
+SCENE = TargetScene(torch.tensor([[0.5, 0.0, 0.336]]))
 
 HOME = np.array(FR3_HOME)
 TARGET = HOME + np.array([0.3, -0.25, 0.2, 0.3, -0.3, 0.25, 0.4])
 
 
 def run(backend, steps, target=TARGET, control_dt=0.02):
-    env = FR3Env(backend, scene="scene", control_dt=control_dt)
+    env = FR3Env(backend, scene=SCENE, control_dt=control_dt)
     env.reset()
     goal = torch.tensor(target, dtype=torch.get_default_dtype())[None]
     for _ in range(steps):
@@ -30,7 +43,7 @@ def run(backend, steps, target=TARGET, control_dt=0.02):
 
 def test_the_state_is_the_twins_own_full_physics_state():
     backend = MujocoTwinBackend()
-    env = FR3Env(backend, scene="scene", control_dt=0.02)
+    env = FR3Env(backend, scene=SCENE, control_dt=0.02)
     env.reset()
     for _ in range(20):
         state = env.step(torch.tensor(TARGET, dtype=torch.get_default_dtype())[None])

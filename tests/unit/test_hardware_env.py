@@ -5,6 +5,7 @@ import os
 import signal
 import threading
 import time
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -16,6 +17,7 @@ from torch_proxpi.hardware.env import FR3Env
 from torch_proxpi.hardware.fake import FakeBackend, Faults
 from torch_proxpi.hardware.limits import Q_MAX, Q_MIN, fr3_limits
 from torch_proxpi.hardware.workspace import FR3Kinematics, Workspace
+from torch_proxpi.tasks.base import Env, Scene
 
 from .test_hardware_safety import assert_within_limits, references
 
@@ -24,9 +26,19 @@ LIMITS = fr3_limits()
 BELOW_THE_TABLE = (0.0, 1.0, 0.0, -2.0, 0.0, 3.0, 0.8)  # within the joint limits; flange at z = -0.04 m
 
 
+@dataclass(frozen=True)
+class TargetScene(Scene):
+    """A stand-in for the FR3 task's scene: one end-effector target."""
+
+    goal_pos: torch.Tensor
+
+
+SCENE = TargetScene(torch.tensor([[0.5, 0.0, 0.336]]))
+
+
 def make_env(faults=Faults(), control_dt=0.01, realtime=False, initial_q=FR3_HOME, **kwargs):
     backend = FakeBackend(initial_q=initial_q, faults=faults, realtime=realtime)
-    return FR3Env(backend, scene="scene", control_dt=control_dt, **kwargs), backend
+    return FR3Env(backend, scene=SCENE, control_dt=control_dt, **kwargs), backend
 
 
 def action(q) -> torch.Tensor:
@@ -38,6 +50,7 @@ def test_state_is_menagerie_fr3_full_physics_layout():
 
     model = menagerie_spec("franka_fr3", "scene").compile()
     env, _ = make_env()
+    assert isinstance(env, Env) and env.batch_size == 1 and env.action_dim == 7
     state = env.reset()
     assert state.shape == (1, mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
     assert state[0, 0] == 0.0 and torch.allclose(state[0, 1:8], action(HOME)[0]) and not state[0, 8:].any()
@@ -187,15 +200,19 @@ def test_start_q_is_reached_through_the_safety_layer():
 
 def test_the_scene_follows_its_schedule():
     backend = FakeBackend()
-    env = FR3Env(backend, scene=[(0.0, "training target"), (0.05, "switched target")], control_dt=0.01)
+    switched = TargetScene(torch.tensor([[0.4, 0.35, 0.336]]))
+    env = FR3Env(backend, scene=[(0.0, SCENE), (0.05, switched)], control_dt=0.01)
     env.reset()
     seen = [env.scene]
     for _ in range(8):
         env.step(action(HOME))
         seen.append(env.scene)
-    assert seen == ["training target"] * 5 + ["switched target"] * 4
+    assert [s is switched for s in seen] == [False] * 5 + [True] * 4
+    assert env.trace().info["stop_reason"] is None
     with pytest.raises(ValueError, match="increasing start times"):
-        FR3Env(backend, scene=[(0.1, "a")], control_dt=0.01)
+        FR3Env(backend, scene=[(0.1, SCENE)], control_dt=0.01)
+    with pytest.raises(ValueError, match=r"scene: expected 1 problems in every field, got \{'goal_pos': 2\}"):
+        FR3Env(backend, scene=TargetScene(torch.zeros(2, 3)), control_dt=0.01)
 
 
 def test_bad_calls_are_named():
