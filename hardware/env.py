@@ -73,6 +73,9 @@ class FR3Env(Env):
         self._start_q = None if start_q is None else np.asarray(start_q, dtype=np.float64)
         if self._start_q is not None:
             reason = workspace.violation(self._start_q, self.limits, self._kinematics)
+            if reason is None and np.any((self._start_q < self.limits.box_low) | (self._start_q > self.limits.box_high)):
+                reason = (f"{np.round(self._start_q, 4).tolist()} is not inside the commandable range (the joint "
+                          f"limits less {self.limits.position_margin} rad)")
             if reason is not None:
                 raise ValueError(f"start_q: {reason}")
         self._loop = ServoLoop(backend, self.limits, self.control_dt, deadline, max_recoveries, max_stale)
@@ -81,6 +84,7 @@ class FR3Env(Env):
         self._previous_sigint = None
         self._previous_switch = None
         self._records: list[dict] = []
+        self._step_calls: list[float] = []
         self._t0 = 0.0  # robot time at the episode's start
 
     # --- Env API ------------------------------------------------------------------------------
@@ -111,7 +115,7 @@ class FR3Env(Env):
         if self._start_q is not None and np.max(np.abs(state.q - self._start_q)) > 1e-3:
             state = self._home()
         self._t0 = state.time
-        self._rejected_reason = None
+        self._rejection_logged = False
         self._misses_seen = 0
         self._records = [self._record(state, self._loop.filter.position, plan_s=0.0, missed=False, rejected=False)]
         self._last_return = time.perf_counter()
@@ -138,9 +142,9 @@ class FR3Env(Env):
             if stopped.reason == SIGINT_REASON:
                 raise KeyboardInterrupt(SIGINT_REASON) from stopped
             raise
-        if reason and reason != self._rejected_reason:
+        if reason and not self._rejection_logged:  # the first one per report period; the report counts them
             log.warning("target rejected, holding position: %s", reason)
-        self._rejected_reason = reason
+            self._rejection_logged = True
         missed = len(self._loop.missed_deadlines) > self._misses_seen  # since the last step returned
         self._misses_seen = len(self._loop.missed_deadlines)
         self._records.append(self._record(state, self._loop.filter.position, called - self._last_return,
@@ -255,11 +259,14 @@ class FR3Env(Env):
         servo = (len(ticks) - 1) / (ticks[-1] - ticks[0]) if len(ticks) > 1 else float("nan")
         planning = (len(calls) - 1) / (calls[-1] - calls[0]) if len(calls) > 1 else float("nan")
         plans = [r["plan_s"] for r in self._records[-len(calls):]] if calls else [float("nan")]
-        misses = sum(r["missed"] for r in self._records[-len(calls):]) if calls else 0
+        recent = self._records[-len(calls):] if calls else []
+        misses = sum(r["missed"] for r in recent)
+        rejected = sum(r["rejected"] for r in recent)
         late = sum(p > loop.deadline_ticks * self.backend.period for p in plans)
         log.info("servo %s | planner %.1f Hz (target %.0f Hz), plan time median %.1f ms, max %.1f ms | "
-                 "%d missed deadlines%s", f"{servo:.0f} Hz" if self.backend.realtime else "lock-step",
+                 "%d missed deadlines%s | %d targets rejected", f"{servo:.0f} Hz" if self.backend.realtime else "lock-step",
                  planning, 1.0 / self.control_dt, 1e3 * float(np.median(plans)), 1e3 * max(plans), misses,
-                 "" if self.backend.realtime else f" ({late} plans slower than the deadline)")
+                 "" if self.backend.realtime else f" ({late} plans slower than the deadline)", rejected)
+        self._rejection_logged = False
         self._report_from = len(self._step_calls)
         self._report_at = time.perf_counter() + self.report_every

@@ -67,6 +67,7 @@ class FakeBackend:
 
     def command(self, target: SafeTarget) -> None:
         target = require_safe(target)
+        self.stopped = False  # a command after stop() starts a new motion, as on the robot
         stalled = self.faults.stall_from is not None and self.tick >= self.faults.stall_from
         if not stalled:
             self.commands.append(target.q.copy())

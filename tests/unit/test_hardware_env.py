@@ -88,7 +88,7 @@ def test_a_target_outside_the_workspace_is_refused_with_a_message_and_no_motion(
         for _ in range(5):
             env.step(action(BELOW_THE_TABLE))
     assert "outside the workspace box" in caplog.text and "flange at [0.534, 0.0, -0.041] m" in caplog.text
-    assert caplog.text.count("target rejected") == 1  # once per new reason, not once per step
+    assert caplog.text.count("target rejected") == 1  # once per report period, not once per step
     assert np.all(np.array(backend.commands) == HOME)
     env.close()
 
@@ -196,6 +196,11 @@ def test_start_q_is_reached_through_the_safety_layer():
     assert_within_limits(np.array(backend.commands), HOME)
     with pytest.raises(ValueError, match="start_q: joint target: joint 4 = 0.5 rad, outside the FR3 limits"):
         make_env(start_q=np.r_[HOME[:3], 0.5, HOME[4:]])
+    with pytest.raises(ValueError, match="start_q: .* is not inside the commandable range"):
+        make_env(start_q=np.r_[HOME[:3], -0.155, HOME[4:]])
+    env.close()
+    env.reset()  # a second episode starts from where the first left the arm: no motion needed
+    assert np.abs(env.state()[0, 1:8].numpy() - start).max() < 1e-6
 
 
 def test_the_scene_follows_its_schedule():
