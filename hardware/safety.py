@@ -82,6 +82,8 @@ class SafetyFilter:
         self._vmax = (limits.velocity - LIMIT_EPS).tolist()
         self._box_low, self._box_high = limits.box_low.tolist(), limits.box_high.tolist()
         self._curve_lower, self._curve_upper = limits.curve_lower.tolist(), limits.curve_upper.tolist()
+        self._joint = list(zip(self._acc, self._jerk_step, self._gain, self._offset, self._vmax, self._box_low,
+                               self._box_high, self._curve_lower, self._curve_upper))
         self._p: list[float] | None = None
         self._hold_at: np.ndarray | None = None  # where hold() (or a non-finite reference) stops
         self._v: list[float] = []
@@ -145,37 +147,51 @@ class SafetyFilter:
         return self._step(r)
 
     def _step(self, r: np.ndarray) -> SafeTarget:
-        desired = self._tracking_acceleration(r)
-        dt = self.dt
-        for i in range(7):
-            a = self._choose_acceleration(i, desired[i])
-            self._v[i] += a * dt
-            self._p[i] += self._v[i] * dt
-            self._a[i] = a
+        """One tick towards ``r``, all in Python floats: track, then keep the tracking acceleration if
+        a quick sufficient test clears it (most ticks), else search the exact safe bound."""
+        dt, ramp = self.dt, self._ramp_ticks
+        for i, reference in enumerate(r.tolist()):
+            acc, jerk_step, gain, offset, vmax, low, high, curve_low, curve_up = self._joint[i]
+            p, v, a_now = self._p[i], self._v[i], self._a[i]
+            # Tracking: time-optimal approach far from the reference, critically damped PD near it,
+            # within the position-dependent velocity limits (libfranka's bounds, written out).
+            e = min(max(reference, low), high) - p
+            speed = min(0.5 * _TRACKING_BANDWIDTH * abs(e), math.sqrt(2.0 * _TRACKING_DECELERATION * acc * abs(e)))
+            upper = min(vmax, max(-LIMIT_EPS, math.sqrt(max(0.0, gain * (curve_up - p))) - offset))
+            lower = max(-vmax, min(LIMIT_EPS, offset - math.sqrt(max(0.0, gain * (p - curve_low)))))
+            v_des = min(max(speed if e >= 0.0 else -speed, lower), upper)
+            lo = max(a_now - jerk_step, -acc)  # braking in +: safe in + by the invariant
+            hi = min(a_now + jerk_step, acc)  # braking in -: safe in -
+            a = min(max(2.0 * _TRACKING_BANDWIDTH * (v_des - v), lo), hi)
+            if not self._clearly_safe(i, a):
+                a = self._choose_acceleration(i, a, lo, hi)
+            v += a * dt
+            self._p[i], self._v[i], self._a[i] = p + v * dt, v, a
         return SafeTarget(self._p, self._v, _token=_TOKEN)
 
-    def _tracking_acceleration(self, reference: np.ndarray) -> list[float]:
-        """Accelerations [7] that close the gap to the reference (clipped to the box) without overshoot."""
-        lim = self.limits
-        p, v = np.array(self._p), np.array(self._v)
-        e = np.clip(reference, lim.box_low, lim.box_high) - p
-        speed = np.minimum(0.5 * _TRACKING_BANDWIDTH * np.abs(e),
-                           np.sqrt(2.0 * _TRACKING_DECELERATION * lim.acceleration * np.abs(e)))
-        low, high = lim.velocity_bounds(p)
-        v_des = np.clip(np.copysign(speed, e), low, high)
-        return (2.0 * _TRACKING_BANDWIDTH * (v_des - v)).tolist()
+    def _clearly_safe(self, i: int, a: float) -> bool:
+        """A sufficient test, both directions: after commanding ``a`` no point of a stop is faster
+        than v_peak nor further than p_end, and both are within the limits there (the velocity curve
+        is lowest at p_end). The exact check is :meth:`_stops`."""
+        acc, _, gain, offset, vmax, low, high, curve_low, curve_up = self._joint[i]
+        dt, ramp = self.dt, self._ramp_ticks
+        v = self._v[i] + a * dt
+        p = self._p[i] + v * dt
+        for v, a, p, box_end, curve_end in ((v, a, p, high, curve_up), (-v, -a, -p, -low, -curve_low)):
+            v_peak = max(v, 0.0) + max(a, 0.0) * dt * ramp
+            p_end = p + v_peak * dt * (ramp + 1) + v_peak * v_peak / (2.0 * acc)
+            if p_end > box_end or v_peak > vmax or v_peak > math.sqrt(max(0.0, gain * (curve_end - p_end))) - offset:
+                return False
+        return True
 
-    def _choose_acceleration(self, i: int, desired: float) -> float:
-        """The jerk-reachable acceleration of joint ``i`` closest to ``desired`` that still leaves a
-        safe stop in both directions (the joints do not couple).
+    def _choose_acceleration(self, i: int, wanted: float, lo: float, hi: float) -> float:
+        """The acceleration of joint ``i`` in [lo, hi] closest to ``wanted`` that still leaves a safe
+        stop in both directions (the joints do not couple).
 
         Braking in + (``lo``) is safe in + by the invariant, braking in - (``hi``) in -; when the wanted
         acceleration is unsafe on one side, bisection finds the boundary between it and that side's
         braking choice.
         """
-        lo = max(self._a[i] - self._jerk_step[i], -self._acc[i])
-        hi = min(self._a[i] + self._jerk_step[i], self._acc[i])
-        wanted = min(max(desired, lo), hi)
         up, down = self._stops(i, 1.0, wanted), self._stops(i, -1.0, wanted)
         if up and down:
             return wanted
