@@ -1,0 +1,88 @@
+"""The policy's observation, built from MuJoCo's full-physics state exactly as its deploy.yaml says.
+
+Per term: value, clipped, scaled, pushed into the term's own history; the observation is each term's
+history (oldest frame first) in file order. At the first frame after a reset every history is filled
+with that frame, as Isaac Lab's circular buffer does. Joint terms are in policy order.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+from torch import Tensor, nn
+
+from torch_proxpi.priors.unitree.deploy import COMMAND_TERMS, DeployConfig
+
+
+def projected_gravity(quat_wxyz: Tensor) -> Tensor:
+    """R(q)^T [0, 0, -1]: gravity's direction in the base frame; quat [..., 4] -> [..., 3]."""
+    w, x, y, z = quat_wxyz.unbind(-1)
+    return -torch.stack((2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)), dim=-1)
+
+
+class ObservationBuilder(nn.Module):
+    """(state [B, nx], last_action [B, n]) -> observation [B, deploy.observation_size], with history.
+
+    qpos_at:   index in the state vector of the base's qpos (x, y, z, qw, qx, qy, qz follow).
+    qvel_at:   index of the base's qvel (linear then angular velocity; MuJoCo's free-joint angular
+               velocity is in the base frame, as Isaac Lab's base_ang_vel).
+    joint_qpos / joint_qvel: [n] state-vector index of each policy joint's position / velocity.
+    command:   (vx, vy, wz) velocity command, the same for every problem.
+    """
+
+    def __init__(self, deploy: DeployConfig, qpos_at: int, qvel_at: int, joint_qpos: Sequence[int],
+                 joint_qvel: Sequence[int], command: Sequence[float] = (0.0, 0.0, 0.0)):
+        super().__init__()
+        n = deploy.num_joints
+        if len(joint_qpos) != n or len(joint_qvel) != n:
+            raise ValueError(f"joint_qpos, joint_qvel: expected {n} policy joints, got {len(joint_qpos)} and {len(joint_qvel)}")
+        if len(command) != 3:
+            raise ValueError(f"command: expected (vx, vy, wz), got {list(command)}")
+        self.terms = deploy.observations
+        self.size = deploy.observation_size
+        dtype = torch.get_default_dtype()
+        self.register_buffer("base_quat", torch.arange(qpos_at + 3, qpos_at + 7))
+        self.register_buffer("base_ang_vel", torch.arange(qvel_at + 3, qvel_at + 6))
+        self.register_buffer("joint_qpos", torch.as_tensor(np.asarray(joint_qpos), dtype=torch.long))
+        self.register_buffer("joint_qvel", torch.as_tensor(np.asarray(joint_qvel), dtype=torch.long))
+        self.register_buffer("default_joint_pos", torch.as_tensor(deploy.default_joint_pos, dtype=dtype))
+        self.register_buffer("command", torch.as_tensor(command, dtype=dtype))
+        for i, term in enumerate(self.terms):
+            self.register_buffer(f"scale_{i}", torch.as_tensor(term.scale, dtype=dtype))
+        self._history: list[Tensor] | None = None
+
+    def reset(self) -> None:
+        """Forget the history; the next frame fills it."""
+        self._history = None
+
+    def raw_terms(self, state: Tensor, last_action: Tensor) -> dict[str, Tensor]:
+        """Each term's unscaled value, [B, size]."""
+        joint_pos = state[:, self.joint_qpos]
+        command = self.command.to(state).expand(state.shape[0], 3)
+        values = {
+            "base_ang_vel": state[:, self.base_ang_vel],
+            "projected_gravity": projected_gravity(state[:, self.base_quat]),
+            "joint_pos_rel": joint_pos - self.default_joint_pos.to(state),
+            "joint_vel_rel": state[:, self.joint_qvel],  # relative to the default velocity, zero
+            "last_action": last_action.to(state),
+        }
+        values.update({name: command for name in COMMAND_TERMS})
+        return values
+
+    def forward(self, state: Tensor, last_action: Tensor) -> Tensor:
+        values = self.raw_terms(state, last_action)
+        frames = []
+        for i, term in enumerate(self.terms):
+            v = values[term.name]
+            if term.clip is not None:
+                v = v.clamp(*term.clip)
+            frames.append((v * getattr(self, f"scale_{i}").to(v)).detach())
+        if self._history is None:
+            self._history = [f[:, None].expand(-1, t.history, -1) for f, t in zip(frames, self.terms)]
+        elif self._history[0].shape[0] != state.shape[0]:
+            raise ValueError(f"state: expected the {self._history[0].shape[0]} problems of the history, got "
+                             f"{state.shape[0]}; reset() before a new batch")
+        else:
+            self._history = [torch.cat((h[:, 1:], f[:, None]), dim=1) for h, f in zip(self._history, frames)]
+        return torch.cat([h.reshape(h.shape[0], -1) for h in self._history], dim=-1)

@@ -1,0 +1,176 @@
+"""Menagerie's Go2 and G1 turned into the position-PD robots the Unitree RL Lab policies were trained on.
+
+The decision variable of both tasks is a joint-position target per actuator, in MuJoCo actuator order,
+tracked by MuJoCo's own PD (gaintype fixed, biastype affine: force = kp (target - q) - kd dq). With the
+implicitfast integrator the kd term is integrated implicitly, so kd 10 on an arm of armature 0.01 does
+not chatter at 0.005 s (torques computed outside MuJoCo do). Each (robot, physics) is compiled once.
+"""
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from torch_proxpi.tasks.menagerie import menagerie_spec
+from torch_proxpi.tasks.unitree.robots import UnitreeRobot
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+# mjSTATE_FULLPHYSICS is (time, qpos, qvel, act, ...): qpos starts after the single time entry.
+QPOS_OFFSET = 1
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """How finely one control period is simulated.
+
+    timestep: physics step [s]; substeps: physics steps per control period, the control held over them.
+    iterations / ls_iterations: solver and line-search iterations (None: Menagerie's, 100 and 50).
+    """
+
+    timestep: float
+    substeps: int
+    iterations: int | None = None
+    ls_iterations: int | None = None
+
+    def __post_init__(self):
+        if not self.timestep > 0:
+            raise ValueError(f"timestep: expected a positive number of seconds, got {self.timestep}")
+        if self.substeps < 1:
+            raise ValueError(f"substeps: expected a positive number of physics steps, got {self.substeps}")
+
+    @property
+    def control_dt(self) -> float:
+        return self.timestep * self.substeps
+
+
+# The policies run at 50 Hz; 0.005 s x 4 (or 0.002 s x 10) reproduces their standalone behaviour.
+PLANT_PHYSICS = PhysicsSettings(timestep=0.005, substeps=4)
+# Ranks sampled sequences' costs as the plant physics does, at half the cost (measured, issue 9).
+PLANNING_PHYSICS = PhysicsSettings(timestep=0.01, substeps=2)
+
+
+@dataclass(frozen=True, eq=False)
+class RobotModel:
+    """A compiled robot and what the tasks and priors read from it; treat ``model`` as read-only (shared).
+
+    actuator_joints:  joint of each actuator, in actuator order (the order of every action vector).
+    joint_qpos/qvel:  [nu] qpos / qvel address of each actuator's joint.
+    ctrl_low/high:    [nu] joint limits, which are also the admissible targets.
+    kp, kd:           [nu] PD gains per actuator.
+    standing_qpos:    [nq] standing pose (base at the robot's standing height, upright, at the origin).
+    standing_ctrl:    [nu] targets that hold the standing pose.
+    """
+
+    robot: UnitreeRobot
+    physics: PhysicsSettings
+    model: mujoco.MjModel
+    actuator_joints: tuple[str, ...]
+    joint_qpos: np.ndarray
+    joint_qvel: np.ndarray
+    ctrl_low: np.ndarray
+    ctrl_high: np.ndarray
+    kp: np.ndarray
+    kd: np.ndarray
+    standing_qpos: np.ndarray
+    standing_ctrl: np.ndarray
+    base_body: int
+
+    @property
+    def nu(self) -> int:
+        return self.model.nu
+
+    @property
+    def state_size(self) -> int:
+        return mujoco.mj_stateSize(self.model, STATE_SPEC)
+
+    def standing_state(self) -> np.ndarray:
+        """[state_size] mjSTATE_FULLPHYSICS vector of the standing pose at rest, time 0."""
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = self.standing_qpos
+        state = np.empty(self.state_size)
+        mujoco.mj_getState(self.model, data, state, STATE_SPEC)
+        return state
+
+
+def robot_spec(robot: UnitreeRobot, physics: PhysicsSettings) -> mujoco.MjSpec:
+    """Menagerie's scene of ``robot`` with the trained PD, the robot's training-closer joints and ``physics``."""
+    spec = menagerie_spec(robot.menagerie_name, "scene")
+    spec.option.timestep = physics.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # Elliptic cones with a high impratio remove the slow contact creep (yaw ~7 degrees per 20 s on the G1).
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = 100.0
+    if physics.iterations is not None:
+        spec.option.iterations = physics.iterations
+    if physics.ls_iterations is not None:
+        spec.option.ls_iterations = physics.ls_iterations
+    for joint in spec.joints:
+        if joint.type != mujoco.mjtJoint.mjJNT_HINGE:
+            continue
+        if robot.joint_damping is not None:
+            joint.damping[0] = robot.joint_damping
+        if robot.joint_frictionloss is not None:
+            joint.frictionloss = robot.joint_frictionloss
+    if robot.foot_condim is not None:
+        for name in robot.foot_geoms:
+            spec.geom(name).condim = robot.foot_condim
+    for actuator in spec.actuators:
+        _make_position_pd(actuator, *robot.joint_gains(actuator.target))
+    return spec
+
+
+def _make_position_pd(actuator: mujoco.MjsActuator, kp: float, kd: float) -> None:
+    if actuator.biastype == mujoco.mjtBias.mjBIAS_NONE:
+        # A torque motor: its control range was the torque limit, which stays as the force limit.
+        actuator.forcerange = actuator.ctrlrange.copy()
+        actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    actuator.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+    actuator.gainprm[:] = 0.0
+    actuator.gainprm[0] = kp
+    actuator.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    actuator.biasprm[:] = 0.0
+    actuator.biasprm[1:3] = (-kp, -kd)  # negative third entry: kd itself, not a damping ratio
+    actuator.inheritrange = 1.0  # targets limited to the joint's range
+    actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+
+
+def robot_model(robot: UnitreeRobot, physics: PhysicsSettings = PLANT_PHYSICS) -> RobotModel:
+    """The compiled robot for ``physics``; the same object for the same configuration (compiled once)."""
+    return _compiled(robot, physics)
+
+
+@functools.lru_cache(maxsize=None)
+def _compiled(robot: UnitreeRobot, physics: PhysicsSettings) -> RobotModel:
+    model = robot_spec(robot, physics).compile()
+    if model.jnt_type[0] != mujoco.mjtJoint.mjJNT_FREE:
+        raise ValueError(f"{robot.name}: expected the base's free joint first in the model, got joint type {model.jnt_type[0]}")
+    joints = tuple(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in model.actuator_trnid[:, 0])
+    joint_ids = model.actuator_trnid[:, 0]
+    standing_ctrl = np.array([robot.standing_angle(j) for j in joints])
+    standing_qpos = model.qpos0.copy()
+    standing_qpos[:3] = (0.0, 0.0, robot.standing_height)
+    standing_qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+    standing_qpos[model.jnt_qposadr[joint_ids]] = standing_ctrl
+    return RobotModel(
+        robot=robot,
+        physics=physics,
+        model=model,
+        actuator_joints=joints,
+        joint_qpos=_frozen(model.jnt_qposadr[joint_ids]),
+        joint_qvel=_frozen(model.jnt_dofadr[joint_ids]),
+        ctrl_low=_frozen(model.actuator_ctrlrange[:, 0]),
+        ctrl_high=_frozen(model.actuator_ctrlrange[:, 1]),
+        kp=_frozen(model.actuator_gainprm[:, 0]),
+        kd=_frozen(-model.actuator_biasprm[:, 2]),
+        standing_qpos=_frozen(standing_qpos),
+        standing_ctrl=_frozen(standing_ctrl),
+        base_body=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, robot.base_body),
+    )
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a)  # a copy, so the shared model's arrays stay writable for MuJoCo
+    a.flags.writeable = False
+    return a
