@@ -19,6 +19,7 @@ from torch_proxpi.tasks.unitree.robots import UnitreeRobot
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 # mjSTATE_FULLPHYSICS is (time, qpos, qvel, act, ...): qpos starts after the single time entry.
 QPOS_OFFSET = 1
+CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
 
 
 @dataclass(frozen=True)
@@ -27,18 +28,27 @@ class PhysicsSettings:
 
     timestep: physics step [s]; substeps: physics steps per control period, the control held over them.
     iterations / ls_iterations: solver and line-search iterations (None: Menagerie's, 100 and 50).
+    cone / impratio: friction cone and its impedance ratio. Elliptic with impratio 100 removes the
+        plant's slow contact creep (yaw ~7 degrees per 20 s on the G1) but costs about 2-3x per step
+        (more solver iterations), which a planning model over a 0.8 s horizon may not need.
     """
 
     timestep: float
     substeps: int
     iterations: int | None = None
     ls_iterations: int | None = None
+    cone: str = "elliptic"
+    impratio: float = 100.0
 
     def __post_init__(self):
         if not self.timestep > 0:
             raise ValueError(f"timestep: expected a positive number of seconds, got {self.timestep}")
         if self.substeps < 1:
             raise ValueError(f"substeps: expected a positive number of physics steps, got {self.substeps}")
+        if self.cone not in CONES:
+            raise ValueError(f"cone: expected one of {sorted(CONES)}, got {self.cone!r}")
+        if not self.impratio >= 1:
+            raise ValueError(f"impratio: expected a ratio >= 1, got {self.impratio}")
 
     @property
     def control_dt(self) -> float:
@@ -99,9 +109,8 @@ def robot_spec(robot: UnitreeRobot, physics: PhysicsSettings) -> mujoco.MjSpec:
     spec = menagerie_spec(robot.menagerie_name, "scene")
     spec.option.timestep = physics.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    # Elliptic cones with a high impratio remove the slow contact creep (yaw ~7 degrees per 20 s on the G1).
-    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-    spec.option.impratio = 100.0
+    spec.option.cone = CONES[physics.cone]
+    spec.option.impratio = physics.impratio
     if physics.iterations is not None:
         spec.option.iterations = physics.iterations
     if physics.ls_iterations is not None:

@@ -72,14 +72,19 @@ def test_physics_settings_reach_the_model_and_each_configuration_compiles_once()
     assert planning.model.opt.timestep == 0.01 and planning.physics.substeps == 2
     assert plant.physics.control_dt == pytest.approx(0.02) == planning.physics.control_dt
     assert robot_model(GO2, PhysicsSettings(0.005, 4)) is plant
-    coarse = robot_model(GO2, PhysicsSettings(0.01, 2, iterations=4, ls_iterations=8))
-    assert (coarse.model.opt.iterations, coarse.model.opt.ls_iterations) == (4, 8)
+    coarse = robot_model(GO2, PhysicsSettings(0.01, 2, iterations=4, ls_iterations=8, cone="pyramidal", impratio=1))
+    opt = coarse.model.opt
+    assert (opt.iterations, opt.ls_iterations, opt.cone, opt.impratio) == (4, 8, mujoco.mjtCone.mjCONE_PYRAMIDAL, 1)
 
 
-@pytest.mark.parametrize("timestep, substeps", [(0.0, 4), (-0.01, 2), (0.01, 0)])
-def test_bad_physics_settings_are_refused(timestep, substeps):
-    with pytest.raises(ValueError, match="timestep|substeps"):
-        PhysicsSettings(timestep, substeps)
+@pytest.mark.parametrize("settings, message", [
+    (dict(timestep=0.0, substeps=4), "timestep"), (dict(timestep=-0.01, substeps=2), "timestep"),
+    (dict(timestep=0.01, substeps=0), "substeps"), (dict(timestep=0.01, substeps=2, cone="round"), "'round'"),
+    (dict(timestep=0.01, substeps=2, impratio=0.5), "impratio"),
+])
+def test_bad_physics_settings_are_refused(settings, message):
+    with pytest.raises(ValueError, match=message):
+        PhysicsSettings(**settings)
 
 
 def test_go2_actuator_order_is_menageries_fl_fr_rl_rr():
