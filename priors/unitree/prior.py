@@ -141,8 +141,13 @@ def locomotion_prior(robot: UnitreeRobot, horizon: int, command: Sequence[float]
 def load_unitree_prior(task, horizon: int, command: Sequence[float] = (0.0, 0.0, 0.0),
                        directory: str | None = None) -> LocomotionPrior:
     """The prior factory of the configs, ``(task, horizon, **params)``: the policy of ``task.robot``."""
+    return locomotion_prior(task_robot(task), horizon, command, directory)
+
+
+def task_robot(task) -> UnitreeRobot:
+    """The robot of a Go2 / G1 task: its ``robot`` attribute."""
     robot = getattr(task, "robot", None)
     if not isinstance(robot, UnitreeRobot):
-        raise ValueError(f"task {getattr(task, 'name', task)!r}: the Unitree prior needs a task with a `robot` "
+        raise ValueError(f"task {getattr(task, 'name', task)!r}: a locomotion prior needs a task with a `robot` "
                          f"(a UnitreeRobot), got {robot!r}")
-    return locomotion_prior(robot, horizon, command, directory)
+    return robot
