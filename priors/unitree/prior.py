@@ -5,9 +5,13 @@ policy's observation history, runs the network once and returns U_p [B, T, nu] i
 order, the same target at every step (the paper holds the policy outputs constant over the horizon).
 
 ``last_action`` in the observation is the policy's own previous raw output, also when MPPI, not the
-policy, chose what was executed: that is what the policy saw in training, it needs only the state the
-Prior protocol passes, and it keeps the prior the standing policy's own opinion rather than an echo of
-the plan (the measurement behind this choice: the unitree report on issue 9).
+policy, chose what was executed. It is what the policy saw in training, it needs nothing but the
+state the Prior protocol passes, and it keeps the prior the standing policy's own opinion instead of
+an echo of the plan. Measured (10 seeds, 3 s of executing the prior's target plus a ramped posture
+offset and Table I's noise, then 3 s of the prior alone): the executed target mapped back to policy
+units as last_action makes the G1 fall while driven on 10/10 seeds (the policy carries the offset
+on, step after step); its own raw output keeps it up on 10/10 and 9/10 recover once handed back. The
+Go2 stood either way.
 
 A non-finite network output is never passed on: that problem's prior holds its last valid target
 (the standing targets before the first valid one) and its ``nan_steps`` count goes up.
