@@ -36,7 +36,8 @@ class ObservationBuilder(nn.Module):
         super().__init__()
         n = deploy.num_joints
         if len(joint_qpos) != n or len(joint_qvel) != n:
-            raise ValueError(f"joint_qpos, joint_qvel: expected {n} policy joints, got {len(joint_qpos)} and {len(joint_qvel)}")
+            raise ValueError(f"joint_qpos, joint_qvel: expected {n} policy joints, "
+                             f"got {len(joint_qpos)} and {len(joint_qvel)}")
         if len(command) != 3:
             raise ValueError(f"command: expected (vx, vy, wz), got {list(command)}")
         self.terms = deploy.observations

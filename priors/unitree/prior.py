@@ -45,8 +45,8 @@ def policy_to_actuator(deploy: DeployConfig, robot: RobotModel) -> np.ndarray:
     return np.array([robot.actuator_joints.index(j) for j in names])
 
 
-def check_gains(deploy: DeployConfig, robot: RobotModel) -> None:
-    """The model's PD must be the one the policy was trained with (deploy.yaml's stiffness and damping)."""
+def check_plant_matches_training(deploy: DeployConfig, robot: RobotModel) -> None:
+    """The model must have the PD (deploy.yaml's stiffness and damping) and control period the policy was trained with."""
     for joint, (kp, kd) in deploy.joint_gains(robot.robot.sdk_joints).items():
         a = robot.actuator_joints.index(joint)
         if not (np.isclose(robot.kp[a], kp) and np.isclose(robot.kd[a], kd)):
@@ -71,7 +71,7 @@ class LocomotionPrior(nn.Module):
         if horizon < 1:
             raise ValueError(f"horizon: expected a positive number of steps, got {horizon}")
         to_actuator = policy_to_actuator(deploy, robot)
-        check_gains(deploy, robot)
+        check_plant_matches_training(deploy, robot)
         source = getattr(policy, "source", type(policy).__name__)
         if policy.input_size != deploy.observation_size:
             raise ValueError(f"policy {source}: takes {policy.input_size} inputs, {deploy.path} builds an "

@@ -33,7 +33,8 @@ class RslRlActor(nn.Module):
         super().__init__()
         self.net = model.as_jit()  # normaliser, MLP and the distribution's deterministic output, as a plain module
         self.input_size = model.obs_dim
-        self.output_size = model.distribution.output_dim if model.distribution is not None else _last_linear(model).out_features
+        distribution = model.distribution
+        self.output_size = distribution.output_dim if distribution is not None else _last_linear(model).out_features
         self.source = path
 
     def forward(self, obs: Tensor) -> Tensor:

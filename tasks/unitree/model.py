@@ -154,7 +154,8 @@ def robot_model(robot: UnitreeRobot, physics: PhysicsSettings = PLANT_PHYSICS) -
 def _compiled(robot: UnitreeRobot, physics: PhysicsSettings) -> RobotModel:
     model = robot_spec(robot, physics).compile()
     if model.jnt_type[0] != mujoco.mjtJoint.mjJNT_FREE:
-        raise ValueError(f"{robot.name}: expected the base's free joint first in the model, got joint type {model.jnt_type[0]}")
+        raise ValueError(f"{robot.name}: expected the base's free joint first in the model, "
+                         f"got joint type {model.jnt_type[0]}")
     joints = tuple(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in model.actuator_trnid[:, 0])
     joint_ids = model.actuator_trnid[:, 0]
     standing_ctrl = np.array([robot.standing_angle(j) for j in joints])
