@@ -21,9 +21,10 @@ def trained_actor(obs_dim=45, actions=12, std_type="scalar", activation="elu", n
     torch.manual_seed(0)
     obs = TensorDict({"policy": torch.zeros(4, obs_dim)}, batch_size=[4])
     groups = {"actor": ["policy"], "critic": ["policy"]}
+    distribution = None if std_type is None else {"class_name": "GaussianDistribution", "init_std": 0.5,
+                                                  "std_type": std_type}
     actor = MLPModel(obs, groups, "actor", actions, hidden_dims=[64, 32], activation=activation,
-                     obs_normalization=normalization,
-                     distribution_cfg={"class_name": "GaussianDistribution", "init_std": 0.5, "std_type": std_type})
+                     obs_normalization=normalization, distribution_cfg=distribution)
     critic = MLPModel(obs, groups, "critic", 1, hidden_dims=[32])
     if normalization:  # statistics a real run would have gathered
         actor.train()
@@ -38,7 +39,7 @@ def save_like_the_runner(path, actor, critic, iteration=10):
     return path
 
 
-@pytest.mark.parametrize("std_type", ["scalar", "log"])
+@pytest.mark.parametrize("std_type", ["scalar", "log", None])  # None: a deterministic actor (a distilled student)
 def test_loaded_actor_is_rsl_rls_deterministic_policy(tmp_path, std_type):
     actor, critic = trained_actor(std_type=std_type)
     path = save_like_the_runner(tmp_path / "model_10.pt", actor, critic)
