@@ -26,6 +26,7 @@ TERM_SIZES: dict[str, int | None] = {
     "last_action": None,
 }
 COMMAND_TERMS = ("velocity_commands", "keyboard_velocity_commands")
+COMMAND_RANGES = ("lin_vel_x", "lin_vel_y", "ang_vel_z")  # commands.base_velocity.ranges: (vx, vy, wz)
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,7 @@ class DeployConfig:
     action_offset: np.ndarray
     action_clip: np.ndarray | None
     observations: tuple[ObservationTerm, ...]
+    command_ranges: np.ndarray | None = None  # [3, 2] (low, high) of vx, vy, wz the policy was trained on
 
     @property
     def num_joints(self) -> int:
@@ -116,7 +118,16 @@ def read_deploy(path: str | Path) -> DeployConfig:
         action_clip=None if clip is None else _array(clip, (n, 2), f"{action_where}.clip"),
         observations=tuple(_term(name, cfg, n, f"{where}: observations.{name}")
                            for name, cfg in _key(raw, "observations", where).items()),
+        command_ranges=_command_ranges(raw, where),
     )
+
+
+def _command_ranges(raw: Mapping, where: str) -> np.ndarray | None:
+    ranges = raw.get("commands", {}).get("base_velocity", {}).get("ranges")
+    if ranges is None:
+        return None
+    where = f"{where}: commands.base_velocity.ranges"
+    return np.stack([_array(_key(ranges, k, where), (2,), f"{where}.{k}") for k in COMMAND_RANGES])
 
 
 def _mapping(value: Any, where: str) -> Mapping:

@@ -28,7 +28,7 @@ class ObservationBuilder(nn.Module):
     qvel_at:   index of the base's qvel (linear then angular velocity; MuJoCo's free-joint angular
                velocity is in the base frame, as Isaac Lab's base_ang_vel).
     joint_qpos / joint_qvel: [n] state-vector index of each policy joint's position / velocity.
-    command:   (vx, vy, wz) velocity command, the same for every problem.
+    command:   (vx, vy, wz) velocity command of every problem, unless a call passes its own [B, 3].
     """
 
     def __init__(self, deploy: DeployConfig, qpos_at: int, qvel_at: int, joint_qpos: Sequence[int],
@@ -52,15 +52,19 @@ class ObservationBuilder(nn.Module):
         for i, term in enumerate(self.terms):
             self.register_buffer(f"scale_{i}", torch.as_tensor(term.scale, dtype=dtype))
         self._history: list[Tensor] | None = None
+        self._fresh: Tensor | None = None  # [B] bool: problems whose history the next frame refills
 
-    def reset(self) -> None:
-        """Forget the history; the next frame fills it."""
-        self._history = None
+    def reset(self, rows: Tensor | None = None) -> None:
+        """Forget the history (of the problems where ``rows`` [B] bool is true); their next frame fills it."""
+        if rows is None or self._history is None:
+            self._history = None
+        else:
+            self._fresh = self._fresh | rows.to(self._fresh.device)
 
-    def raw_terms(self, state: Tensor, last_action: Tensor) -> dict[str, Tensor]:
+    def raw_terms(self, state: Tensor, last_action: Tensor, command: Tensor | None = None) -> dict[str, Tensor]:
         """Each term's unscaled value, [B, size]."""
         joint_pos = state[:, self.joint_qpos]
-        command = self.command.to(state).expand(state.shape[0], 3)
+        command = (self.command if command is None else command).to(state).expand(state.shape[0], 3)
         values = {
             "base_ang_vel": state[:, self.base_ang_vel],
             "projected_gravity": projected_gravity(state[:, self.base_quat]),
@@ -71,19 +75,24 @@ class ObservationBuilder(nn.Module):
         values.update({name: command for name in COMMAND_TERMS})
         return values
 
-    def forward(self, state: Tensor, last_action: Tensor) -> Tensor:
-        values = self.raw_terms(state, last_action)
+    def forward(self, state: Tensor, last_action: Tensor, command: Tensor | None = None) -> Tensor:
+        values = self.raw_terms(state, last_action, command)
         frames = []
         for i, term in enumerate(self.terms):
             v = values[term.name]
             if term.clip is not None:
                 v = v.clamp(*term.clip)
             frames.append((v * getattr(self, f"scale_{i}").to(v)).detach())
+        filled = [f[:, None].expand(-1, t.history, -1) for f, t in zip(frames, self.terms)]
         if self._history is None:
-            self._history = [f[:, None].expand(-1, t.history, -1) for f, t in zip(frames, self.terms)]
+            self._history = filled
+            self._fresh = torch.zeros(state.shape[0], dtype=torch.bool, device=state.device)
         elif self._history[0].shape[0] != state.shape[0]:
             raise ValueError(f"state: expected the {self._history[0].shape[0]} problems of the history, got "
                              f"{state.shape[0]}; reset() before a new batch")
         else:
-            self._history = [torch.cat((h[:, 1:], f[:, None]), dim=1) for h, f in zip(self._history, frames)]
+            fresh = self._fresh[:, None, None]
+            self._history = [torch.where(fresh, full, torch.cat((h[:, 1:], f[:, None]), dim=1))
+                             for h, f, full in zip(self._history, frames, filled)]
+            self._fresh = torch.zeros_like(self._fresh)
         return torch.cat([h.reshape(h.shape[0], -1) for h in self._history], dim=-1)

@@ -30,6 +30,7 @@ def test_robot_gains_and_standing_pose_are_the_deploy_files(robot):
     np.testing.assert_array_equal(deploy.action_offset, deploy.default_joint_pos)
     np.testing.assert_array_equal(deploy.action_scale, 0.25)
     assert deploy.step_dt == 0.02
+    assert deploy.command_ranges.shape == (3, 2)
 
 
 def test_go2_observation_layout():
@@ -38,6 +39,7 @@ def test_go2_observation_layout():
     assert layout == [("base_ang_vel", 3, 1), ("projected_gravity", 3, 1), ("keyboard_velocity_commands", 3, 1),
                       ("joint_pos_rel", 12, 1), ("joint_vel_rel", 12, 1), ("last_action", 12, 1)]
     assert deploy.observation_size == 45
+    np.testing.assert_array_equal(deploy.command_ranges, [[-1.0, 1.0], [-0.4, 0.4], [-1.0, 1.0]])
     np.testing.assert_array_equal(deploy.observations[0].scale, 0.2)
     np.testing.assert_array_equal(deploy.observations[4].scale, 0.05)
     assert deploy.observations[3].clip == (-100.0, 100.0)

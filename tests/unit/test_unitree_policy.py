@@ -218,3 +218,24 @@ def test_forward_before_reset_and_wrong_state_size_are_named():
     prior.reset(1, [0])
     with pytest.raises(ValueError, match=r"state: expected shape \[B=1, nx=38\], got \[1, 37\]"):
         prior(state[:, 1:])
+
+
+def test_history_of_some_problems_restarts_and_commands_can_differ_per_problem():
+    rng = np.random.default_rng(8)
+    prior = locomotion_prior(G1, horizon=1).double()
+    builder = prior.observation
+    builder.reset()
+    states = [torch.cat([moving_state(G1, rng), moving_state(G1, rng)]) for _ in range(3)]
+    actions = torch.zeros(2, 29, dtype=torch.float64)
+    commands = torch.tensor([[0.5, 0.0, 0.0], [-0.2, 0.1, 0.3]], dtype=torch.float64)
+    builder(states[0], actions, commands)
+    builder(states[1], actions, commands)
+    builder.reset(torch.tensor([False, True]))
+    obs = builder(states[2], actions, commands)
+
+    def ang(k, b):
+        return 0.2 * states[k][b, QPOS_OFFSET + 36 + 3:QPOS_OFFSET + 36 + 6]
+
+    torch.testing.assert_close(obs[0, :15].reshape(5, 3), torch.stack([ang(0, 0)] * 3 + [ang(1, 0), ang(2, 0)]))
+    torch.testing.assert_close(obs[1, :15].reshape(5, 3), ang(2, 1).expand(5, 3))
+    torch.testing.assert_close(obs[:, 30:45].reshape(2, 5, 3), commands[:, None].expand(2, 5, 3))
