@@ -23,14 +23,14 @@ import torch
 
 from torch_proxpi.priors.unitree import LocomotionPrior, locomotion_prior
 from torch_proxpi.tasks.unitree import (
-    G1, GO2, PLANNING_PHYSICS, PLANT_PHYSICS, QPOS_OFFSET, STATE_SPEC, PhysicsSettings, robot_model,
+    G1, GO2, PLANNING_PHYSICS, PLANT_PHYSICS, QPOS_OFFSET, STATE_SPEC, RobotPhysics, robot_model,
 )
 
 T = 40
 SETUPS = ((GO2, 128, 0.10), (G1, 64, 0.03))  # robot, K, sigma (Table I; G1's largest per-group sigma)
 VARIANTS = (
     ("planning", PLANNING_PHYSICS),
-    ("planning, pyramidal cone, impratio 1", PhysicsSettings(0.01, 2, cone="pyramidal", impratio=1.0)),
+    ("planning, pyramidal cone, impratio 1", RobotPhysics(0.01, 2, cone="pyramidal", impratio=1.0)),
     ("plant", PLANT_PHYSICS),
 )
 
@@ -53,7 +53,7 @@ def policy_standing(robot, seconds: float = 1.0) -> tuple[LocomotionPrior, np.nd
     return prior, state, data.ctrl.copy()
 
 
-def time_rollout(robot, physics: PhysicsSettings, K: int, sigma: float, threads: int, repeats: int,
+def time_rollout(robot, physics: RobotPhysics, K: int, sigma: float, threads: int, repeats: int,
                  start: np.ndarray, targets: np.ndarray) -> tuple[float, float, float]:
     """(wall seconds per replan, CPU seconds per replan over all threads, mean final base height)."""
     rm = robot_model(robot, physics)

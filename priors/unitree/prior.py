@@ -81,6 +81,8 @@ class LocomotionPrior(nn.Module):
             raise ValueError(f"policy {source}: outputs {policy.output_size} actions, {deploy.path} has "
                              f"{deploy.num_joints} joints")
         self.policy = policy
+        # the files it was loaded from, for the results' provenance (Prior protocol)
+        self.source_files = tuple(p for p in (getattr(policy, "source", None), deploy.path) if p is not None)
         self.horizon = int(horizon)
         self.action_dim = robot.nu
         self.state_size = robot.state_size

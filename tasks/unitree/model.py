@@ -3,7 +3,11 @@
 The decision variable of both tasks is a joint-position target per actuator, in MuJoCo actuator order,
 tracked by MuJoCo's own PD (gaintype fixed, biastype affine: force = kp (target - q) - kd dq). With the
 implicitfast integrator the kd term is integrated implicitly, so kd 10 on an arm of armature 0.01 does
-not chatter at 0.005 s (torques computed outside MuJoCo do). Each (robot, physics) is compiled once.
+not chatter at 0.005 s (torques computed outside MuJoCo do).
+
+:func:`robot_spec` is the edited robot without a timestep, for a platform's ``build_spec`` (the generic
+MuJoCo task sets the timestep and solver iterations itself); :func:`robot_model` compiles it with a
+:class:`RobotPhysics`, once per (robot, physics), with the metadata tasks and priors read.
 """
 from __future__ import annotations
 
@@ -22,8 +26,13 @@ QPOS_OFFSET = 1
 CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
 
 
+def _check_cone(cone: str) -> None:
+    if cone not in CONES:
+        raise ValueError(f"cone: expected one of {sorted(CONES)}, got {cone!r}")
+
+
 @dataclass(frozen=True)
-class PhysicsSettings:
+class RobotPhysics:
     """How finely one control period is simulated.
 
     timestep: physics step [s]; substeps: physics steps per control period, the control held over them.
@@ -45,8 +54,7 @@ class PhysicsSettings:
             raise ValueError(f"timestep: expected a positive number of seconds, got {self.timestep}")
         if self.substeps < 1:
             raise ValueError(f"substeps: expected a positive number of physics steps, got {self.substeps}")
-        if self.cone not in CONES:
-            raise ValueError(f"cone: expected one of {sorted(CONES)}, got {self.cone!r}")
+        _check_cone(self.cone)
         if not self.impratio >= 1:
             raise ValueError(f"impratio: expected a ratio >= 1, got {self.impratio}")
 
@@ -56,9 +64,9 @@ class PhysicsSettings:
 
 
 # The policies run at 50 Hz; 0.005 s x 4 (or 0.002 s x 10) reproduces their standalone behaviour.
-PLANT_PHYSICS = PhysicsSettings(timestep=0.005, substeps=4)
+PLANT_PHYSICS = RobotPhysics(timestep=0.005, substeps=4)
 # Ranks sampled sequences' costs as the plant physics does, at half the cost (measured, issue 9).
-PLANNING_PHYSICS = PhysicsSettings(timestep=0.01, substeps=2)
+PLANNING_PHYSICS = RobotPhysics(timestep=0.01, substeps=2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,7 +82,7 @@ class RobotModel:
     """
 
     robot: UnitreeRobot
-    physics: PhysicsSettings
+    physics: RobotPhysics
     model: mujoco.MjModel
     actuator_joints: tuple[str, ...]
     joint_qpos: np.ndarray
@@ -104,17 +112,17 @@ class RobotModel:
         return state
 
 
-def robot_spec(robot: UnitreeRobot, physics: PhysicsSettings) -> mujoco.MjSpec:
-    """Menagerie's scene of ``robot`` with the trained PD, the robot's training-closer joints and ``physics``."""
+def robot_spec(robot: UnitreeRobot, cone: str = "elliptic", impratio: float = 100.0) -> mujoco.MjSpec:
+    """Menagerie's scene of ``robot`` with the trained PD, its training-closer joints and feet, and the contacts.
+
+    The timestep and solver iterations are left to the caller (:func:`apply_physics`, or the generic
+    MuJoCo task's own compile step).
+    """
+    _check_cone(cone)
     spec = menagerie_spec(robot.menagerie_name, "scene")
-    spec.option.timestep = physics.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.cone = CONES[physics.cone]
-    spec.option.impratio = physics.impratio
-    if physics.iterations is not None:
-        spec.option.iterations = physics.iterations
-    if physics.ls_iterations is not None:
-        spec.option.ls_iterations = physics.ls_iterations
+    spec.option.cone = CONES[cone]
+    spec.option.impratio = impratio
     for joint in spec.joints:
         if joint.type != mujoco.mjtJoint.mjJNT_HINGE:
             continue
@@ -127,6 +135,18 @@ def robot_spec(robot: UnitreeRobot, physics: PhysicsSettings) -> mujoco.MjSpec:
             spec.geom(name).condim = robot.foot_condim
     for actuator in spec.actuators:
         _make_position_pd(actuator, *robot.joint_gains(actuator.target))
+    return spec
+
+
+def apply_physics(spec: mujoco.MjSpec, physics: RobotPhysics) -> mujoco.MjSpec:
+    """Set ``physics``'s timestep, solver iterations and contact settings on ``spec``; returns it."""
+    spec.option.timestep = physics.timestep
+    spec.option.cone = CONES[physics.cone]
+    spec.option.impratio = physics.impratio
+    if physics.iterations is not None:
+        spec.option.iterations = physics.iterations
+    if physics.ls_iterations is not None:
+        spec.option.ls_iterations = physics.ls_iterations
     return spec
 
 
@@ -145,14 +165,14 @@ def _make_position_pd(actuator: mujoco.MjsActuator, kp: float, kd: float) -> Non
     actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
 
 
-def robot_model(robot: UnitreeRobot, physics: PhysicsSettings = PLANT_PHYSICS) -> RobotModel:
+def robot_model(robot: UnitreeRobot, physics: RobotPhysics = PLANT_PHYSICS) -> RobotModel:
     """The compiled robot for ``physics``; the same object for the same configuration (compiled once)."""
     return _compiled(robot, physics)
 
 
 @functools.lru_cache(maxsize=None)
-def _compiled(robot: UnitreeRobot, physics: PhysicsSettings) -> RobotModel:
-    model = robot_spec(robot, physics).compile()
+def _compiled(robot: UnitreeRobot, physics: RobotPhysics) -> RobotModel:
+    model = apply_physics(robot_spec(robot), physics).compile()
     if model.jnt_type[0] != mujoco.mjtJoint.mjJNT_FREE:
         raise ValueError(f"{robot.name}: expected the base's free joint first in the model, "
                          f"got joint type {model.jnt_type[0]}")

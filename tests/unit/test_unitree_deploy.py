@@ -11,7 +11,7 @@ import yaml
 from torch_proxpi.priors.unitree.deploy import read_deploy
 from torch_proxpi.priors.unitree.policy_files import policy_dir
 from torch_proxpi.priors.unitree.prior import check_plant_matches_training, policy_to_actuator
-from torch_proxpi.tasks.unitree import G1, GO2, PLANNING_PHYSICS, PhysicsSettings, robot_model
+from torch_proxpi.tasks.unitree import G1, GO2, PLANNING_PHYSICS, RobotPhysics, robot_model
 
 ROBOTS = (GO2, G1)
 
@@ -131,7 +131,7 @@ def test_control_period_other_than_the_policy_step_is_refused():
     deploy = read_deploy(deploy_path(GO2))
     check_plant_matches_training(deploy, robot_model(GO2, PLANNING_PHYSICS))
     with pytest.raises(ValueError, match="every 0.02 s, the model's control period is 0.01"):
-        check_plant_matches_training(deploy, robot_model(GO2, PhysicsSettings(0.005, 2)))
+        check_plant_matches_training(deploy, robot_model(GO2, RobotPhysics(0.005, 2)))
 
 
 def test_missing_policy_folder_names_the_variable(tmp_path, monkeypatch):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from torch_proxpi.tasks.unitree import (
-    G1, GO2, PLANNING_PHYSICS, PLANT_PHYSICS, QPOS_OFFSET, PhysicsSettings, robot_model, robot_named,
+    G1, GO2, PLANNING_PHYSICS, PLANT_PHYSICS, QPOS_OFFSET, RobotPhysics, robot_model, robot_named, robot_spec,
 )
 
 ROBOTS = (GO2, G1)
@@ -71,10 +71,21 @@ def test_physics_settings_reach_the_model_and_each_configuration_compiles_once()
     assert plant.model.opt.timestep == 0.005 and plant.physics.substeps == 4
     assert planning.model.opt.timestep == 0.01 and planning.physics.substeps == 2
     assert plant.physics.control_dt == pytest.approx(0.02) == planning.physics.control_dt
-    assert robot_model(GO2, PhysicsSettings(0.005, 4)) is plant
-    coarse = robot_model(GO2, PhysicsSettings(0.01, 2, iterations=4, ls_iterations=8, cone="pyramidal", impratio=1))
+    assert robot_model(GO2, RobotPhysics(0.005, 4)) is plant
+    coarse = robot_model(GO2, RobotPhysics(0.01, 2, iterations=4, ls_iterations=8, cone="pyramidal", impratio=1))
     opt = coarse.model.opt
     assert (opt.iterations, opt.ls_iterations, opt.cone, opt.impratio) == (4, 8, mujoco.mjtCone.mjCONE_PYRAMIDAL, 1)
+
+
+def test_robot_spec_is_the_robot_without_a_timestep_for_the_generic_mujoco_task():
+    spec = robot_spec(G1, cone="pyramidal", impratio=1.0)
+    spec.option.timestep = 0.005  # what MujocoTask.compile sets
+    m = spec.compile()
+    assert (m.opt.cone, m.opt.impratio) == (mujoco.mjtCone.mjCONE_PYRAMIDAL, 1.0)
+    np.testing.assert_array_equal(m.actuator_gainprm[:, 0], robot_model(G1).kp)
+    np.testing.assert_array_equal(m.actuator_biasprm, robot_model(G1).model.actuator_biasprm)
+    with pytest.raises(ValueError, match="'round'"):
+        robot_spec(GO2, cone="round")
 
 
 @pytest.mark.parametrize("settings, message", [
@@ -84,7 +95,7 @@ def test_physics_settings_reach_the_model_and_each_configuration_compiles_once()
 ])
 def test_bad_physics_settings_are_refused(settings, message):
     with pytest.raises(ValueError, match=message):
-        PhysicsSettings(**settings)
+        RobotPhysics(**settings)
 
 
 def test_go2_actuator_order_is_menageries_fl_fr_rl_rr():

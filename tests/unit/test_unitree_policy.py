@@ -162,6 +162,16 @@ def test_prior_holds_the_policy_target_over_the_horizon_in_actuator_order(robot)
     torch.testing.assert_close(U, expected.expand(3, 7, -1))
 
 
+@pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)
+def test_prior_implements_the_protocol_and_names_its_files(robot):
+    from torch_proxpi.priors.base import Prior
+
+    prior = locomotion_prior(robot, horizon=40)
+    assert isinstance(prior, Prior)
+    assert (prior.horizon, prior.action_dim) == (40, robot_model(robot).nu)
+    assert [p.name for p in prior.source_files] == ["policy.onnx", "deploy.yaml"]
+
+
 def test_real_policy_output_is_offset_plus_quarter_raw_in_actuator_order():
     onnx_file, deploy = files(GO2)
     prior = locomotion_prior(GO2, horizon=2)
