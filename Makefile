@@ -10,13 +10,15 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -c constraints.txt -e ".[all,test]"
+	$(BIN)/pip install --quiet -c constraints.txt -e ".[all,robot-sim,test]"
 	touch $(STAMP)
 
 setup: $(STAMP)
 
+# The paper's headline: nav2d with the unseen obstacle, vanilla / warm-start / ProxPI, 50 seeds, then the report.
 run: $(STAMP)
-	$(BIN)/python -m torch_proxpi
+	$(BIN)/python -m torch_proxpi +experiment=headline
+	$(BIN)/python -m torch_proxpi.report outputs/headline
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -33,6 +33,7 @@ def test_a_run_writes_results_and_diagnostics(tmp_path):
     with np.load(out / "diagnostics.npz") as diagnostics:
         assert diagnostics["ess_over_k"].shape == (30, 2)
         assert diagnostics["positions"].shape == (2, 31, 2)
+        assert diagnostics["outline"].shape == (2, 5, 2) and diagnostics["collision_step"].shape == (2,)
 
 
 def test_results_carry_their_provenance(tmp_path):
@@ -48,6 +49,14 @@ def test_results_carry_their_provenance(tmp_path):
 
 
 TINY = ["seeds=1", "task.episode_steps=2", "show_progress=false"]
+
+
+def test_without_diagnostics_a_run_pays_only_for_control(tmp_path):
+    out = tmp_path / "run"
+    assert app("scheme=proxpi", "diagnostics=false", *TINY, f"hydra.run.dir={out}").returncode == 0
+    record = json.loads((out / "results.json").read_text())
+    assert record["diagnostics_s"] == 0 and record["reset_fraction"] is None
+    assert record["task_ess_over_k_quartiles"] is None and record["ess_over_k_median"] > 0
 
 
 def rerun_skips(out, *overrides):
