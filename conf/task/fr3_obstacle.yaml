@@ -11,7 +11,7 @@ task:
   _convert_: all
   ood: false
   control_dt: 0.02       # [s] 50 Hz: one MPPI replan and one joint-target vector per period
-  episode_steps: 250     # 5 s; the direct reach takes at most 3 s, the last 25% scores progress
+  episode_steps: 250     # 5 s; the direct reach covers 98% of its way in 2 s, the last 25% scores progress
   plant:
     timestep: 0.002      # Menagerie's: 10 physics steps per control period
   planning:
@@ -23,16 +23,15 @@ task:
     min_travel: 0.2                    # [m] start-to-target end-effector distance
     min_rotation: 0.3                  # [rad] start-to-target end-effector rotation
     obstacle_radius: 0.08              # [m] the OOD sphere
-    route_fraction: 0.5                # centred where the direct reach's end effector is halfway (in time)
+    route_fraction: 0.5                # centred where the direct reach has covered half its joint-space way
     clearance: 0.05                    # [m] sphere-to-arm gap at start and goal, and sphere-to-floor
     max_draws: 500
     goal_position: null                # a fixed commanded pose (x, y, z) [m] for every seed instead of a random one
     goal_quat: null                    #   and its orientation (w, x, y, z)
     obstacle_centre: null              # a fixed OOD sphere centre instead of the route's
-  reach:                 # the direct reach: IK goal configuration, minimum-jerk joint motion (the prior's demonstrations)
-    peak_speed: 1.0      # [rad/s] of the fastest joint
-    min_duration: 1.0    # [s]
-    max_duration: 3.0    # [s]
+  reach:                 # the direct reach: IK goal configuration, critically damped joint motion (the prior's demonstrations)
+    natural_frequency: 3.0 # [rad/s]: peak joint speed w / e = 1.1 per rad of travel
+    duration: 3.0          # [s] demonstrated span (0.1% of the way left)
   cost:
     position: 50.0       # per step, per metre from the end effector to the target
     orientation: 15.0    # per step, per radian of end-effector rotation error

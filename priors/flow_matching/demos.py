@@ -4,7 +4,7 @@
 
 Each demonstration is an ID problem of the task's own sampler (random start, 6-DoF target in the
 reachable workspace, IK goal configuration nearest the start), on seeds far from the evaluation
-seeds. The direct reach (minimum-jerk joint motion to the goal configuration) is executed on the
+seeds. The direct reach (critically damped joint motion to the goal configuration) is executed on the
 MuJoCo plant, so the recorded joint states are those the position actuators really produce.
 
 The executed targets carry a smooth random perturbation (an Ornstein-Uhlenbeck process, its scale
@@ -54,7 +54,7 @@ def perturbation(seed: int, steps: int, largest: float, correlation_s: float, dt
 def generate(task: FR3ObstacleTask, demos: int, largest_perturbation: float, correlation_s: float,
              batch: int = 100, first_seed: int = FIRST_DEMO_SEED, log=print) -> dict[str, torch.Tensor]:
     dt, sampler = task.control_dt, task.sampler
-    steps = int(np.ceil((task.reach.max_duration + HOLD_S) / dt))
+    steps = int(np.ceil((task.reach.duration + HOLD_S) / dt))
     out: dict[str, list[np.ndarray]] = {k: [] for k in ("q", "dq", "targets", "goal_position", "goal_quat",
                                                         "length", "seeds")}
     dropped = 0
@@ -65,7 +65,7 @@ def generate(task: FR3ObstacleTask, demos: int, largest_perturbation: float, cor
         plans = np.zeros((len(seeds), steps, 7))
         lengths = np.zeros(len(seeds), dtype=np.int64)
         for i, p in enumerate(problems):
-            route, _ = sampler.direct_reach(p.start, p.goal_configuration)
+            route = sampler.direct_reach(p.start, p.goal_configuration)
             plans[i, :len(route)] = route
             plans[i, len(route):] = p.goal_configuration
             lengths[i] = min(steps, len(route) + int(round(HOLD_S / dt)))

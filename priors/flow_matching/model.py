@@ -13,15 +13,24 @@ import math
 import torch
 from torch import Tensor, nn
 
-from torch_proxpi.tasks.fr3.kinematics import rotation_matrix
+from torch_proxpi.tasks.fr3.kinematics import rotation_matrix, rotation_vector
 
-CONDITION_DIM = 23  # q (7), dq (7), goal position (3), goal rotation's first two columns (6)
+# q (7), dq (7), goal position (3), goal rotation's first two columns (6), and the end effector's
+# pose error: position (3) and rotation vector (3) from its pose now (forward kinematics of q) to the goal
+CONDITION_DIM = 29
 
 
-def condition_features(q: Tensor, dq: Tensor, goal_position: Tensor, goal_quat: Tensor) -> Tensor:
-    """[..., 23] raw condition: joint state and commanded pose (rotation as two matrix columns, continuous)."""
-    rotation = rotation_matrix(goal_quat)
-    return torch.cat((q, dq, goal_position, rotation[..., :, 0], rotation[..., :, 1]), dim=-1)
+def condition_features(q: Tensor, dq: Tensor, goal_position: Tensor, goal_quat: Tensor,
+                       ee_position: Tensor, ee_rotation: Tensor) -> Tensor:
+    """[..., 29] raw condition from the joint state, the commanded pose and the end effector's pose now.
+
+    The pose error is a function of (q, goal) already; handing it over spares the network learning the
+    forward kinematics precisely enough to stop within millimetres of the target.
+    """
+    goal_rotation = rotation_matrix(goal_quat)
+    rotation_error = rotation_vector(goal_rotation @ ee_rotation.transpose(-1, -2))
+    return torch.cat((q, dq, goal_position, goal_rotation[..., :, 0], goal_rotation[..., :, 1],
+                      goal_position - ee_position, rotation_error), dim=-1)
 
 
 class VelocityField(nn.Module):
@@ -57,19 +66,19 @@ class PlanFlow(nn.Module):
         self.register_buffer("offset_std", torch.ones(horizon, action_dim))
 
     def set_statistics(self, conditions: Tensor, offsets: Tensor) -> None:
-        """From training data: raw conditions [N, 23] and plan offsets U - q [N, T, nu]."""
+        """From training data: raw conditions [N, 29] and plan offsets U - q [N, T, nu]."""
         self.condition_mean.copy_(conditions.mean(0))
         self.condition_std.copy_(conditions.std(0).clamp(min=1e-3))
         self.offset_std.copy_(offsets.std(0).clamp(min=1e-3))
 
     def normalise(self, condition: Tensor, q: Tensor, plan: Tensor) -> tuple[Tensor, Tensor]:
-        """(normalised condition [B, 23], normalised flat plan [B, T * nu])."""
+        """(normalised condition [B, 29], normalised flat plan [B, T * nu])."""
         c = (condition - self.condition_mean) / self.condition_std
         x = (plan - q[:, None]) / self.offset_std
         return c, x.flatten(1)
 
     def loss(self, condition: Tensor, q: Tensor, plan: Tensor, generator: torch.Generator | None = None) -> Tensor:
-        """Flow-matching loss of a batch: raw condition [B, 23], q [B, nu], demonstrated plan [B, T, nu]."""
+        """Flow-matching loss of a batch: raw condition [B, 29], q [B, nu], demonstrated plan [B, T, nu]."""
         c, x1 = self.normalise(condition, q, plan)
         x0 = torch.randn(x1.shape, generator=generator, dtype=x1.dtype, device=x1.device)
         s = torch.rand(x1.shape[0], generator=generator, dtype=x1.dtype, device=x1.device)
@@ -77,7 +86,7 @@ class PlanFlow(nn.Module):
         return (self.field(xs, s, c) - (x1 - x0)).square().mean()
 
     def sample(self, condition: Tensor, q: Tensor, noise: Tensor) -> Tensor:
-        """Plans [B, T, nu] from raw condition [B, 23], current q [B, nu] and noise [B, T * nu] (Euler steps)."""
+        """Plans [B, T, nu] from raw condition [B, 29], current q [B, nu] and noise [B, T * nu] (Euler steps)."""
         c = (condition - self.condition_mean) / self.condition_std
         x = noise
         ds = 1.0 / self.euler_steps

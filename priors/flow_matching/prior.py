@@ -9,11 +9,18 @@ from torch import Tensor, nn
 
 from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, load_flow
 from torch_proxpi.priors.flow_matching.model import PlanFlow, condition_features
+from torch_proxpi.tasks.fr3.kinematics import end_effector_pose, fr3_chain
 from torch_proxpi.tasks.fr3.task import FR3ObstacleTask, PoseScene
 from torch_proxpi.tasks.mujoco_task import StateLayout
 
 # The flow draws its own noise stream, never the draws of the controller it feeds.
 FLOW_SEED_OFFSET = 2_000_003
+
+
+def plan_condition(q: Tensor, dq: Tensor, goal_position: Tensor, goal_quat: Tensor) -> Tensor:
+    """The flow's condition [B, 29] from the joint state and the commanded pose (end-effector pose by FK)."""
+    ee_position, ee_rotation = end_effector_pose(fr3_chain(q.dtype, q.device), q)
+    return condition_features(q, dq, goal_position, goal_quat, ee_position, ee_rotation)
 
 
 class FlowPrior(nn.Module):
@@ -38,7 +45,7 @@ class FlowPrior(nn.Module):
                              f"call reset(batch_size, seeds) first")
         q, dq = self.layout.qpos(state), self.layout.qvel(state)
         noise = torch.stack([torch.randn(self.horizon * self.action_dim, generator=g) for g in self.generators])
-        condition = condition_features(q, dq, scene.goal_position.to(q), scene.goal_quat.to(q))
+        condition = plan_condition(q, dq, scene.goal_position.to(q), scene.goal_quat.to(q))
         return self.flow.sample(condition, q, noise.to(q))
 
 

@@ -17,32 +17,35 @@ import torch
 from torch import Tensor
 
 from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, TRAINING_COMMAND, save_flow
-from torch_proxpi.priors.flow_matching.model import PlanFlow, condition_features
+from torch_proxpi.priors.flow_matching.model import PlanFlow
+from torch_proxpi.priors.flow_matching.prior import plan_condition
 from torch_proxpi.priors.flow_matching.task_config import fr3_task
 from torch_proxpi.priors.task_match import check_task_match
 
 
 class DemoWindows:
-    """Every (demonstration, step) pair within the demo's length, gathered into batches."""
+    """Every (demonstration, step) pair within the demo's length, its condition computed once."""
 
-    def __init__(self, data: dict, horizon: int):
-        self.q, self.dq, self.targets = data["q"], data["dq"], data["targets"]
-        self.goal_position, self.goal_quat = data["goal_position"], data["goal_quat"]
-        steps = self.q.shape[1]
+    def __init__(self, data: dict, horizon: int, chunk: int = 20_000):
+        q, targets = data["q"], data["targets"]
+        steps = q.shape[1]
         valid = torch.arange(steps)[None] < data["length"][:, None]
         self.demo, self.step = valid.nonzero(as_tuple=True)
-        self.horizon, self.steps = horizon, steps
+        self.q = q[self.demo, self.step]
+        with torch.no_grad():
+            self.condition = torch.cat([
+                plan_condition(self.q[i:i + chunk], data["dq"][self.demo[i:i + chunk], self.step[i:i + chunk]],
+                               data["goal_position"][self.demo[i:i + chunk]], data["goal_quat"][self.demo[i:i + chunk]])
+                for i in range(0, len(self.demo), chunk)])
+        ahead = (self.step[:, None] + torch.arange(horizon)[None]).clamp(max=steps - 1)
+        self._targets, self._ahead = targets, ahead
 
     def __len__(self) -> int:
         return len(self.demo)
 
     def batch(self, index: Tensor) -> tuple[Tensor, Tensor, Tensor]:
-        """(condition [B, 23], q [B, 7], plan [B, T, 7])."""
-        i, t = self.demo[index], self.step[index]
-        ahead = (t[:, None] + torch.arange(self.horizon)[None]).clamp(max=self.steps - 1)
-        q = self.q[i, t]
-        condition = condition_features(q, self.dq[i, t], self.goal_position[i], self.goal_quat[i])
-        return condition, q, self.targets[i[:, None], ahead]
+        """(condition [B, 29], q [B, 7], plan [B, T, 7]): the next T demonstrated targets, the goal held past the end."""
+        return self.condition[index], self.q[index], self._targets[self.demo[index, None], self._ahead[index]]
 
 
 def train(data: dict, horizon: int, steps: int, batch: int, lr: float, hidden: int, layers: int,

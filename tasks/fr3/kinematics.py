@@ -18,6 +18,7 @@ from pathlib import Path
 import mujoco
 import pytorch_kinematics as pk
 import pytorch_kinematics.mjcf as pk_mjcf
+from pytorch_kinematics.transforms import rotation_conversions
 import torch
 from torch import Tensor
 
@@ -80,3 +81,8 @@ def quaternion(matrix: Tensor) -> Tensor:
     """Rotation matrices [..., 3, 3] -> unit quaternions (w, x, y, z) [..., 4] with w >= 0."""
     q = pk.matrix_to_quaternion(matrix)
     return torch.where(q[..., :1] < 0, -q, q)
+
+
+def rotation_vector(matrix: Tensor) -> Tensor:
+    """Rotation matrices [..., 3, 3] -> axis * angle [..., 3], angle in [0, pi]."""
+    return rotation_conversions.matrix_to_axis_angle(matrix)

@@ -1,6 +1,11 @@
-"""The direct reach: a goal configuration from IK, then a minimum-jerk joint-space motion to it.
+"""The direct reach: a goal configuration from IK, then a smooth joint-space motion to it.
 
 It is both the demonstration the flow prior is trained on and the route the OOD obstacle obstructs.
+The motion is the critically damped approach r(t) = g - (g - q0) (1 + w t) exp(-w t): smooth, at rest
+at the start, and memoryless (its continuation depends only on where it is and how fast it moves, not
+on when it started). A minimum-jerk profile was tried first: it starts so slowly (the first 20 ms
+cover ~1e-6 of the way) that a prior at rest cannot tell its start from a stop, and the prior alone
+stalled at the start on some seeds.
 """
 from __future__ import annotations
 
@@ -15,20 +20,17 @@ from torch_proxpi.tasks.fr3.kinematics import rotation_matrix
 
 @dataclass(frozen=True)
 class ReachProfile:
-    peak_speed: float = 1.0  # [rad/s] fastest joint's peak speed along the motion
-    min_duration: float = 1.0  # [s]
-    max_duration: float = 3.0  # [s]
+    natural_frequency: float = 3.0  # [rad/s] w: the fastest joint peaks at w / e times its travel per second
+    duration: float = 3.0  # [s] span of the demonstrated reach (at w = 3, 0.1% of the way is left)
 
-    def duration(self, q_start: np.ndarray, q_goal: np.ndarray) -> float:
-        # a minimum-jerk profile peaks at 1.875 times its mean speed
-        travel = float(np.abs(q_goal - q_start).max())
-        return float(np.clip(1.875 * travel / self.peak_speed, self.min_duration, self.max_duration))
+    def progress(self, t: np.ndarray) -> np.ndarray:
+        """Fraction of the way covered at times t [s]."""
+        x = self.natural_frequency * np.asarray(t)
+        return 1.0 - (1.0 + x) * np.exp(-x)
 
-
-def minimum_jerk(q_start: np.ndarray, q_goal: np.ndarray, duration: float, dt: float, steps: int) -> np.ndarray:
-    """[steps, 7] joint targets at t = dt, 2 dt, ...: the minimum-jerk motion, then holding the goal."""
-    s = np.clip(dt * np.arange(1, steps + 1) / duration, 0.0, 1.0)[:, None]
-    return q_start + (q_goal - q_start) * (10 * s**3 - 15 * s**4 + 6 * s**5)
+    def targets(self, q_start: np.ndarray, q_goal: np.ndarray, dt: float, steps: int) -> np.ndarray:
+        """[steps, 7] joint targets at t = dt, 2 dt, ..."""
+        return q_start + (q_goal - q_start) * self.progress(dt * np.arange(1, steps + 1))[:, None]
 
 
 def solve_ik(chain: pk.SerialChain, position: np.ndarray, quat: np.ndarray, q_near: np.ndarray,

@@ -2,8 +2,8 @@
 the direct reach.
 
 Seed s gives the same start and target in ID and OOD; OOD only adds the sphere. The sphere is centred
-where the end effector is halfway (in time) along the direct reach (:mod:`reach`), the motion the
-prior's demonstrations make, so it obstructs the reach the prior was taught.
+where the end effector is when the direct reach (:mod:`reach`), the motion the prior's
+demonstrations make, has covered half its joint-space way, so it obstructs the reach the prior was taught.
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from functools import cached_property
 import mujoco
 import numpy as np
 
-from torch_proxpi.tasks.fr3.reach import ReachProfile, minimum_jerk, solve_ik
+from torch_proxpi.tasks.fr3.reach import ReachProfile, solve_ik
 from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, HOME, LINKS, REACH, SHOULDER, fr3_spec, joint_limits
 from torch_proxpi.tasks.fr3.scene import Sphere, robot_geoms
 
@@ -28,7 +28,7 @@ class FR3Scenario:
     min_travel: float = 0.2  # [m] start-to-target end-effector distance
     min_rotation: float = 0.3  # [rad] start-to-target end-effector rotation
     obstacle_radius: float = 0.08  # [m] the OOD sphere
-    route_fraction: float = 0.5  # where in time along the direct reach the sphere is centred
+    route_fraction: float = 0.5  # the sphere is centred where the direct reach has covered this much of its way
     clearance: float = 0.05  # [m] between the sphere and the arm at start and goal, and the floor
     max_draws: int = 500  # rejection-sampling budget per seed
     # A commanded pose for every seed instead of a random one: position (x, y, z) [m], quat (w, x, y, z)
@@ -168,10 +168,9 @@ class ProblemSampler:
                            f"(rejections: {dict(rejected)}); widen posture_spread or the workspace box, lower "
                            f"min_travel, or command a pose the FR3 reaches with that orientation")
 
-    def direct_reach(self, q0: np.ndarray, q_goal: np.ndarray) -> tuple[np.ndarray, float]:
-        """(joint targets [N, 7] of the minimum-jerk motion until it ends, its duration [s])."""
-        duration = self.profile.duration(q0, q_goal)
-        return minimum_jerk(q0, q_goal, duration, self.control_dt, int(np.ceil(duration / self.control_dt))), duration
+    def direct_reach(self, q0: np.ndarray, q_goal: np.ndarray) -> np.ndarray:
+        """Joint targets [N, 7] of the direct reach over the profile's duration."""
+        return self.profile.targets(q0, q_goal, self.control_dt, int(np.ceil(self.profile.duration / self.control_dt)))
 
     def _accept(self, q0, goal_position, goal_quat, rng) -> FR3Problem | str:
         """The problem, or the reason it was rejected."""
@@ -190,13 +189,15 @@ class ProblemSampler:
         if not converged[0]:
             return "IK did not converge"
         q_goal = q_goal[0]
-        route, _ = self.direct_reach(q0, q_goal)
+        route = self.direct_reach(q0, q_goal)
         if probe.in_contact(q_goal) or any(probe.in_contact(q) for q in route[::5]):
             return "direct reach in contact"
         if sc.obstacle_centre is not None:
             centre = np.asarray(sc.obstacle_centre, float)
         else:
-            centre, _ = probe.end_effector(route[min(len(route) - 1, int(sc.route_fraction * len(route)))])
+            halfway = int(np.argmax(self.profile.progress(self.control_dt * np.arange(1, len(route) + 1))
+                                    >= sc.route_fraction))
+            centre, _ = probe.end_effector(route[halfway])
         if centre[2] - sc.obstacle_radius < sc.clearance:
             return "obstacle too close to the floor"
         if min(probe.clearance(q0, centre), probe.clearance(q_goal, centre)) < sc.clearance:

@@ -114,6 +114,10 @@ class FR3ObstacleTask(MujocoTask):
         mujoco.mju_mat2Quat(quat, data.site_xmat[self._site])
         return {"ee_pos": data.site_xpos[self._site].copy(), "ee_quat": quat}
 
+    def render_view(self, env) -> dict[str, Any]:
+        """The camera of torch_proxpi.render: Menagerie's scene view, a little further out."""
+        return {"azimuth": 150.0, "elevation": -20.0, "distance": 1.8, "lookat": np.array([0.35, 0.0, 0.4])}
+
     # ------------------------------------------------------------------ control
     def action_bounds(self) -> tuple[Tensor, Tensor]:
         """The position actuators' ranges: the joint limits."""

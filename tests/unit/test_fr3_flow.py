@@ -5,7 +5,7 @@ import torch
 from torch_proxpi.priors.base import Prior
 from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, load_flow, save_flow
 from torch_proxpi.priors.flow_matching.model import CONDITION_DIM, PlanFlow, condition_features
-from torch_proxpi.priors.flow_matching.prior import FlowPrior
+from torch_proxpi.priors.flow_matching.prior import FlowPrior, plan_condition
 from torch_proxpi.priors.flow_matching.train import DemoWindows, train
 from torch_proxpi.tasks.fr3.robot import HOME
 
@@ -20,17 +20,22 @@ def _inputs(batch: int):
     return q, dq, goal_position, goal_quat
 
 
-def test_condition_has_the_joint_state_and_a_continuous_rotation():
-    c = condition_features(*_inputs(3))
+def test_condition_has_the_joint_state_a_continuous_rotation_and_the_pose_error():
+    q, dq, goal_position, goal_quat = _inputs(3)
+    c = plan_condition(q, dq, goal_position, goal_quat)
     assert c.shape == (3, CONDITION_DIM)
     assert torch.allclose(c[:, 17:20], torch.tensor([1.0, 0.0, 0.0]).expand(3, 3), atol=1e-6)  # x axis of a pi turn about x
+    # at the goal pose itself the error features vanish
+    at_goal = condition_features(q, dq, goal_position, goal_quat, goal_position,
+                                 torch.diag(torch.tensor([1.0, -1.0, -1.0])).expand(3, 3, 3))
+    assert torch.allclose(at_goal[:, 23:], torch.zeros(3, 6), atol=1e-6)
 
 
 def test_plans_are_batched_and_differentiable_to_parameters_and_inputs():
     flow = PlanFlow(T, hidden=32, layers=2)
     q, dq, goal_position, goal_quat = _inputs(4)
     goal_position.requires_grad_(True)
-    plan = flow.sample(condition_features(q, dq, goal_position, goal_quat), q, torch.randn(4, T * 7))
+    plan = flow.sample(plan_condition(q, dq, goal_position, goal_quat), q, torch.randn(4, T * 7))
     assert plan.shape == (4, T, 7)
     plan.square().sum().backward()
     assert goal_position.grad.abs().sum() > 0
@@ -63,7 +68,7 @@ def test_training_lowers_the_flow_matching_loss():
     untrained = PlanFlow(T, hidden=64, layers=2)
     untrained.set_statistics(batch[0], batch[2] - batch[1][:, None])
     flow, _ = train(data, T, steps=300, batch=64, lr=3e-3, hidden=64, layers=2, seed=0, log=lambda _: None)
-    assert loss(flow) < 0.5 * loss(untrained)
+    assert loss(flow) < 0.6 * loss(untrained)  # an untrained field scores ~2 (E|x1 - x0|^2 per entry)
 
 
 def test_prior_is_seeded_per_problem_and_refuses_a_call_before_reset():

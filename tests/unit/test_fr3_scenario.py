@@ -28,7 +28,7 @@ def test_sphere_blocks_the_direct_reach_but_clears_start_and_goal(sampler, seed)
     p = sampler.sample(seed, ood=True)
     sc, probe = sampler.scenario, sampler.probe
     centre = np.asarray(p.obstacle.centre)
-    route, _ = sampler.direct_reach(p.start, p.goal_configuration)
+    route = sampler.direct_reach(p.start, p.goal_configuration)
     assert min(probe.clearance(q, centre) for q in route) < 0  # the demonstrated motion runs into it
     assert probe.clearance(p.start, centre) >= sc.clearance
     assert probe.clearance(p.goal_configuration, centre) >= sc.clearance

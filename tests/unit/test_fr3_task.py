@@ -77,7 +77,7 @@ def test_progress_reads_the_trace_and_zeroes_a_collision(task):
     env = task.make_env([0], ood=True)
     state = env.reset()
     problem = task.problem(0, ood=True)
-    route, _ = task.sampler.direct_reach(problem.start, problem.goal_configuration)
+    route = task.sampler.direct_reach(problem.start, problem.goal_configuration)
     for q in route:  # the direct reach runs into the sphere
         state = env.step(torch.tensor(q[None], dtype=state.dtype))
     trace = env.trace()
