@@ -1,6 +1,9 @@
 """Obstacle-free IK reaching demonstrations for the FR3 flow prior, executed on the task's plant.
 
-    python -m torch_proxpi.priors.flow_matching.demos --demos 1200 --out outputs/fr3_demos.pt
+    python -m torch_proxpi.priors.flow_matching.demos --demos 1100 --out outputs/fr3_demos.pt
+
+Each demo depends only on its own seed, so processes on disjoint ranges (``--first-seed``, a multiple
+of 100 past the first) produce exactly the demos of one run, and ``train --data a.pt b.pt`` joins them.
 
 Each demonstration is an ID problem of the task's own sampler (random start, 6-DoF target in the
 reachable workspace, IK goal configuration nearest the start), on seeds far from the evaluation
@@ -93,8 +96,10 @@ def generate(task: FR3ObstacleTask, demos: int, largest_perturbation: float, cor
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--demos", type=int, default=1200)
+    parser.add_argument("--demos", type=int, default=1100)
     parser.add_argument("--out", type=Path, default=Path("outputs/fr3_demos.pt"))
+    parser.add_argument("--first-seed", type=int, default=FIRST_DEMO_SEED,
+                        help="demos use seeds from here on (run several processes on disjoint ranges)")
     parser.add_argument("--perturbation", type=float, default=0.05, help="[rad] largest perturbation std")
     parser.add_argument("--correlation", type=float, default=0.2, help="[s] perturbation correlation time")
     parser.add_argument("--threads", type=int, default=1)
@@ -102,7 +107,7 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(args.threads)
     start = time.perf_counter()
     task, task_config = fr3_task()
-    data = generate(task, args.demos, args.perturbation, args.correlation)
+    data = generate(task, args.demos, args.perturbation, args.correlation, first_seed=args.first_seed)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     torch.save({**data, "task_parameters": task.prior_parameters(), "task_config": task_config,
                 "perturbation": args.perturbation, "correlation_s": args.correlation,

@@ -23,6 +23,9 @@ from torch_proxpi.priors.flow_matching.task_config import fr3_task
 from torch_proxpi.priors.task_match import check_task_match
 
 
+DEMO_ARRAYS = ("q", "dq", "targets", "goal_position", "goal_quat", "length", "seeds")
+
+
 class DemoWindows:
     """Every (demonstration, step) pair within the demo's length, its condition computed once."""
 
@@ -75,10 +78,11 @@ def train(data: dict, horizon: int, steps: int, batch: int, lr: float, hidden: i
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", type=Path, default=Path("outputs/fr3_demos.pt"))
+    parser.add_argument("--data", type=Path, nargs="+", default=[Path("outputs/fr3_demos.pt")],
+                        help="demo files (from disjoint seed ranges), concatenated")
     parser.add_argument("--out", type=Path, default=DEFAULT_CHECKPOINT)
     parser.add_argument("--horizon", type=int, default=None, help="T of the plans (default: the task's, Table I)")
-    parser.add_argument("--steps", type=int, default=20_000)
+    parser.add_argument("--steps", type=int, default=10_000)
     parser.add_argument("--batch", type=int, default=512)
     parser.add_argument("--lr", type=float, default=2e-3)
     parser.add_argument("--hidden", type=int, default=256)
@@ -87,21 +91,30 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
-    if not args.data.is_file():
-        raise FileNotFoundError(f"--data {args.data} does not exist; generate it with: "
-                                f"python -m torch_proxpi.priors.flow_matching.demos --out {args.data}")
-    data = torch.load(args.data, weights_only=True)
     task, task_config = fr3_task()
-    check_task_match(str(args.data), data["task_parameters"], task.prior_parameters(),
-                     "python -m torch_proxpi.priors.flow_matching.demos", allow_mismatch=False)
+    parts = []
+    for path in args.data:
+        if not path.is_file():
+            raise FileNotFoundError(f"--data {path} does not exist; generate it with: "
+                                    f"python -m torch_proxpi.priors.flow_matching.demos --out {path}")
+        part = torch.load(path, weights_only=True)
+        check_task_match(str(path), part["task_parameters"], task.prior_parameters(),
+                         "python -m torch_proxpi.priors.flow_matching.demos", allow_mismatch=False)
+        parts.append(part)
+    data = {k: torch.cat([p[k] for p in parts]) for k in DEMO_ARRAYS}
+    seeds = data["seeds"].tolist()
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"--data {[str(p) for p in args.data]}: the files share demo seeds; generate them "
+                         f"on disjoint ranges (demos --first-seed)")
     horizon = args.horizon or task.controller_defaults["T"]
     flow, wall_s = train(data, horizon, args.steps, args.batch, args.lr, args.hidden, args.layers, args.seed)
     metadata = {
         "command": TRAINING_COMMAND,
         "arguments": {k: str(v) for k, v in vars(args).items()},
-        "data_sha256": hashlib.sha256(args.data.read_bytes()).hexdigest(),
+        "data_sha256": {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in args.data},
         "demos": int(len(data["length"])), "demo_steps": int(data["length"].sum()),
-        "demo_wall_s": float(data["wall_s"]), "train_wall_s": wall_s, "torch": str(torch.__version__),
+        "demo_wall_s": sum(float(p["wall_s"]) for p in parts), "perturbation": parts[0]["perturbation"],
+        "train_wall_s": wall_s, "torch": str(torch.__version__),
     }
     save_flow(args.out, flow, task.prior_parameters(), task_config, metadata)
     print(f"wrote {args.out} ({args.out.stat().st_size / 1e3:.0f} kB) after {wall_s:.0f} s")
