@@ -87,6 +87,9 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     if cfg.resume and (record := finished_run(output_dir, identity)) is not None:
         print(f"{output_dir}: valid results of this configuration already there, skipped (resume=false reruns)")
         return record
+    if cfg.get("finetune") is not None:  # +experiment=finetune: tune the prior, score it before and after
+        from torch_proxpi.finetune.experiment import run_finetune  # here: it imports this module
+        return run_finetune(cfg, output_dir)
     device = resolve_device(cfg.device)
     dtype = torch.get_default_dtype()
     scheme_name = HydraConfig.get().runtime.choices.scheme

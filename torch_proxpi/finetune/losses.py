@@ -1,0 +1,59 @@
+"""Fine-tuning losses on one replan: (output, state, scene) -> a scalar.
+
+Through the controller (their gradient passes the MPPI weights):
+- NominalTaskCost: the task cost of the improved nominal U_next, rolled out through the task's torch twin.
+  Near ProxPI's fixed point grad_U S(U_next) = 2 alpha (U_p - U_next) (eq. 17), and dU_next/dU_p =
+  (2 alpha / lambda) Cov_w(V), so this pulls U_p towards the improved nominal along the directions the
+  weighted samples span, plus the task's own descent direction away from the fixed point.
+Without it (baselines; the controller's output is a constant label):
+- ActionDistillation: behaviour cloning of the executed action, ||U_p[:, 0] - u||^2.
+- NominalDistillation: the whole improved nominal as the label, ||U_p - U_next||^2 over the horizon.
+"""
+from __future__ import annotations
+
+from torch import Tensor
+
+from torch_proxpi.finetune.through_controller import ControllerOutput
+from torch_proxpi.tasks.base import Scene, Task
+from torch_proxpi.tasks.planning import TwinPlanningModel
+
+
+class NominalTaskCost:
+    """Mean over problems of S(U_next) on the differentiable twin (the plant's own cost, obstacles included)."""
+
+    def __init__(self, task: Task):
+        dynamics = task.dynamics()
+        if dynamics is None:
+            raise ValueError(f"NominalTaskCost rolls the improved nominal out through a torch twin, which task "
+                             f"{task.name!r} lacks; use a distillation loss instead")
+        self.task, self.dynamics = task, dynamics
+
+    def __call__(self, output: ControllerOutput, state: Tensor, scene: Scene) -> Tensor:
+        sequence = output.nominal.unsqueeze(1)  # [B, 1, T, nu]: one "sample" per problem
+        model = TwinPlanningModel(self.dynamics, state.shape[-1], sequence.shape[-1])
+        return self.task.cost(state, model.rollout(state, sequence), sequence, scene).mean()
+
+
+class ActionDistillation:
+    """Mean squared error between the prior's first action and the executed one (a constant label)."""
+
+    def __call__(self, output: ControllerOutput, state: Tensor, scene: Scene) -> Tensor:
+        return (output.prior[:, 0] - output.action.detach()).square().sum(-1).mean()
+
+
+class NominalDistillation:
+    """Mean squared error between the prior's plan and the improved nominal, taken as a constant label."""
+
+    def __call__(self, output: ControllerOutput, state: Tensor, scene: Scene) -> Tensor:
+        return (output.prior - output.nominal.detach()).square().sum(dim=(-2, -1)).mean()
+
+
+LOSSES = {"task_cost": NominalTaskCost, "distill_actions": ActionDistillation, "distill_nominal": NominalDistillation}
+#: the losses whose gradient passes through the controller's update
+THROUGH_CONTROLLER = ("task_cost",)
+
+
+def make_loss(name: str, task: Task):
+    if name not in LOSSES:
+        raise ValueError(f"finetune loss {name!r}: expected one of {sorted(LOSSES)}")
+    return LOSSES[name](task) if name == "task_cost" else LOSSES[name]()
