@@ -1,0 +1,70 @@
+"""Demonstrations as a local LeRobotDataset, LeRobot's chunking, and a short training run to a loadable checkpoint."""
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("lerobot")
+pytest.importorskip("mujoco_menagerie")
+import mujoco  # noqa: E402
+import torch  # noqa: E402
+
+from torch_proxpi.priors.act import demos, fr3_reach  # noqa: E402
+from torch_proxpi.priors.act.ik import ResolvedRateDemonstrator  # noqa: E402
+from torch_proxpi.priors.act.lerobot_api import LeRobotDataset  # noqa: E402
+from torch_proxpi.priors.act.prior import ActPrior, load_policy  # noqa: E402
+from torch_proxpi.priors.act.train import CHECKPOINT_FORMAT, TRAINING_RECORD, chunked_tensors, train  # noqa: E402
+
+pytestmark = pytest.mark.integration
+
+
+@pytest.fixture(scope="module")
+def dataset_root(tmp_path_factory):
+    root = tmp_path_factory.mktemp("act") / "demos"
+    demos.record(root, episodes=2, duration=1.0)
+    return root
+
+
+def test_the_demonstrator_reaches_the_training_pose():
+    model = fr3_reach.load_model()
+    data = mujoco.MjData(model)
+    site = fr3_reach.site_id(model)
+    demonstrator = ResolvedRateDemonstrator(model, site, fr3_reach.TARGET_POS, fr3_reach.TARGET_QUAT,
+                                            demos.rest_posture(model), fr3_reach.CONTROL_DT)
+    frames = demos.demonstration(model, data, demonstrator, seed=demos.FIRST_DEMO_SEED, steps=200)
+    position_error, rotation_error = fr3_reach.pose_error(data, site)
+    assert position_error < 1e-3 and rotation_error < 1e-3
+    assert np.abs(frames[demos.ENV_STATE_KEY][0]).max() == 0.0  # every episode starts at rest
+
+
+def test_the_dataset_is_local_and_holds_the_three_features(dataset_root):
+    dataset = LeRobotDataset(demos.REPO_ID, root=dataset_root)
+    assert dataset.num_episodes == 2 and dataset.num_frames == 100 and dataset.fps == 50
+    assert set(demos.FEATURES) <= set(dataset.features)
+    assert dataset.meta.stats[demos.ACTION_KEY]["mean"].shape == (7,)
+
+
+def test_vectorised_chunks_equal_lerobots_delta_timestamps(dataset_root):
+    chunk, fps = 40, round(1 / fr3_reach.CONTROL_DT)
+    dataset = LeRobotDataset(demos.REPO_ID, root=dataset_root,
+                             delta_timestamps={demos.ACTION_KEY: [k / fps for k in range(chunk)]})
+    tensors = chunked_tensors(dataset, chunk)
+    for index in range(dataset.num_frames):
+        item = dataset[index]
+        torch.testing.assert_close(tensors[demos.ACTION_KEY][index], item[demos.ACTION_KEY], rtol=0, atol=0)
+        assert torch.equal(tensors["action_is_pad"][index], item["action_is_pad"])
+        torch.testing.assert_close(tensors[demos.STATE_KEY][index], item[demos.STATE_KEY], rtol=0, atol=0)
+
+
+def test_a_short_training_run_writes_a_checkpoint_the_prior_loads(dataset_root, tmp_path):
+    record = train(dataset_root, tmp_path / "ckpt", steps=3, batch_size=8, validation_fraction=0.5, log_every=1)
+    assert record["format"] == CHECKPOINT_FORMAT and record["dataset"]["validation_episodes"] == 1
+    assert np.isfinite(record["training"]["validation_l1"])
+    assert json.loads((tmp_path / "ckpt" / TRAINING_RECORD).read_text())["training"]["steps"] == 3
+    prior = ActPrior(load_policy(tmp_path / "ckpt"), horizon=40)
+    assert prior(torch.zeros(1, 15)).shape == (1, 40, 7)
+
+
+def test_recording_never_overwrites_a_dataset(dataset_root):
+    with pytest.raises(FileExistsError, match="written once"):
+        demos.record(dataset_root, episodes=1, duration=0.1)
