@@ -83,6 +83,9 @@ def train(dataset_root: Path, out: Path, steps: int, batch_size: int = 64, lr: f
           validation_fraction: float = 0.1, log_every: int = 100, command: str = "") -> dict:
     if steps < 1 or batch_size < 1:
         raise ValueError(f"steps={steps}, batch_size={batch_size}: expected positive numbers")
+    if not (dataset_root / "meta" / "info.json").is_file():  # LeRobotDataset would go to the hub for it
+        raise FileNotFoundError(f"no LeRobotDataset at {dataset_root}; record one with: "
+                                f"python -m torch_proxpi.priors.act.demos --root {dataset_root}")
     torch.manual_seed(seed)
     dataset = LeRobotDataset(REPO_ID, root=dataset_root)
     if round(1.0 / dataset.fps, 9) != fr3_reach.CONTROL_DT:

@@ -68,3 +68,8 @@ def test_a_short_training_run_writes_a_checkpoint_the_prior_loads(dataset_root, 
 def test_recording_never_overwrites_a_dataset(dataset_root):
     with pytest.raises(FileExistsError, match="written once"):
         demos.record(dataset_root, episodes=1, duration=0.1)
+
+
+def test_training_without_a_dataset_names_the_recording_command(tmp_path):
+    with pytest.raises(FileNotFoundError, match="python -m torch_proxpi.priors.act.demos"):
+        train(tmp_path / "missing", tmp_path / "ckpt", steps=1)
