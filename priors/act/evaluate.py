@@ -11,22 +11,35 @@ from __future__ import annotations
 import argparse
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 import torch
 
 from torch_proxpi.priors.act import fr3_reach
-from torch_proxpi.priors.act.prior import ActPrior, load_policy
+from torch_proxpi.priors.act.prior import ACT_CHECKPOINT, ActPrior, checkpoint_files, load_policy
 from torch_proxpi.tasks.base import Scene
 
 COMMANDED = {"training": fr3_reach.TARGET_POS, "switch": fr3_reach.SWITCH_TARGET_POS}
 
 
-def commanded_scene(position: np.ndarray, batch_size: int) -> Scene:
-    """The scene a runner would hand the prior: a commanded flange position per problem, no obstacles."""
-    goal = torch.as_tensor(position, dtype=torch.get_default_dtype()).expand(batch_size, 3)
-    return Scene(goal=goal, obstacles=torch.zeros(batch_size, 0, 3))
+@dataclass(frozen=True)
+class CommandedPose(Scene):
+    """What a runner hands the prior here: the commanded flange pose per problem (which it does not read).
+
+    goal_pos [B, 3] m, goal_quat [B, 4] (w, x, y, z).
+    """
+
+    goal_pos: torch.Tensor
+    goal_quat: torch.Tensor
+
+
+def commanded_scene(position: np.ndarray, batch_size: int) -> CommandedPose:
+    """The commanded pose: ``position`` with the training orientation, for every problem."""
+    dtype = torch.get_default_dtype()
+    return CommandedPose(goal_pos=torch.as_tensor(position, dtype=dtype).expand(batch_size, 3),
+                         goal_quat=torch.as_tensor(fr3_reach.TARGET_QUAT, dtype=dtype).expand(batch_size, 4))
 
 
 @torch.no_grad()
@@ -93,8 +106,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--commanded", choices=sorted(COMMANDED), default="training")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    policy = load_policy(args.checkpoint) if args.checkpoint else load_policy()
-    prior = ActPrior(policy, horizon=policy.config.chunk_size)
+    folder = args.checkpoint or ACT_CHECKPOINT
+    policy = load_policy(folder)
+    prior = ActPrior(policy, horizon=policy.config.chunk_size, source_files=checkpoint_files(folder))
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     commanded = COMMANDED[args.commanded]
     result = run_prior_alone(prior, seeds, args.duration, commanded_scene(commanded, len(seeds)))

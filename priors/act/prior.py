@@ -47,7 +47,7 @@ def _mean_std(normalizer: nn.Module, key: str) -> tuple[Tensor, Tensor]:
 class ActPrior(nn.Module):
     """U_p [B, T, 7] from LeRobot's ACTPolicy ``policy``: the first ``horizon`` steps of its chunk."""
 
-    def __init__(self, policy: ACTPolicy, horizon: int):
+    def __init__(self, policy: ACTPolicy, horizon: int, source_files: Sequence[Path] = ()):
         super().__init__()
         chunk = policy.config.chunk_size
         if not 1 <= horizon <= chunk:
@@ -58,6 +58,7 @@ class ActPrior(nn.Module):
         self.policy = policy.eval()
         self.horizon = int(horizon)
         self.action_dim = NUM_JOINTS
+        self.source_files = tuple(Path(p) for p in source_files)
 
     def train(self, mode: bool = True) -> "ActPrior":
         """The prior always predicts in eval mode: no dropout, and ACT's VAE latent at its mean (zero)."""
@@ -98,6 +99,11 @@ def read_training_record(folder: Path) -> dict:
     return record
 
 
+def checkpoint_files(folder: str | Path = ACT_CHECKPOINT) -> tuple[Path, ...]:
+    """Every file of a checkpoint folder, for the provenance in results.json."""
+    return tuple(sorted(path for path in Path(folder).iterdir() if path.is_file()))
+
+
 def load_policy(folder: str | Path = ACT_CHECKPOINT) -> ACTPolicy:
     """LeRobot's ACTPolicy from a local checkpoint folder (never the hub), every weight accounted for."""
     folder = Path(folder)
@@ -114,4 +120,4 @@ def load_act_prior(task: Task, horizon: int, checkpoint: str | None = None) -> A
         raise ValueError(f"the ACT prior at {folder} predicts {NUM_JOINTS} FR3 joint targets every "
                          f"{scenario['control_dt']} s; task {task.name!r} has action_dim={task.action_dim}, "
                          f"control_dt={task.control_dt}")
-    return ActPrior(load_policy(folder), horizon)
+    return ActPrior(load_policy(folder), horizon, source_files=checkpoint_files(folder))

@@ -10,9 +10,10 @@ import mujoco  # noqa: E402
 import torch  # noqa: E402
 
 from torch_proxpi.priors.act import fr3_reach  # noqa: E402
+from torch_proxpi.priors.act.evaluate import commanded_scene  # noqa: E402
 from torch_proxpi.priors.act.prior import ACT_CHECKPOINT, ActPrior, load_act_prior, load_policy  # noqa: E402
 from torch_proxpi.priors.act.train import TRAINING_RECORD  # noqa: E402
-from torch_proxpi.tasks.base import Scene  # noqa: E402
+from torch_proxpi.priors.base import Prior  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +38,7 @@ def states():
 
 
 def _scene(goal):
-    return Scene(goal=torch.tensor([goal] * 3, dtype=torch.float32), obstacles=torch.zeros(3, 0, 3))
+    return commanded_scene(np.asarray(goal), 3)
 
 
 def test_the_checkpoint_records_its_scenario():
@@ -46,6 +47,10 @@ def test_the_checkpoint_records_its_scenario():
     assert scenario["target_pos"] == fr3_reach.TARGET_POS.tolist()
     assert scenario["control_dt"] == fr3_reach.CONTROL_DT and scenario["chunk_size"] == 40
     assert "python -m torch_proxpi.priors.act.train" in record["command"]
+
+
+def test_it_is_a_prior_of_the_protocol(policy):
+    assert isinstance(ActPrior(policy, horizon=20), Prior)
 
 
 def test_checkpoint_loads_and_predicts_the_chunk(policy, states):
@@ -136,3 +141,10 @@ def test_the_prior_config_points_at_the_factory():
     config = OmegaConf.load(Path(__file__).resolve().parents[2] / "conf" / "prior" / "act.yaml")
     with pytest.raises(Exception, match="action_dim=3"):  # hydra wraps the factory's ValueError
         instantiate(config, task=Nav2DTask(), horizon=20)
+
+
+def test_the_checkpoint_files_are_its_provenance():
+    from torch_proxpi.priors.act.prior import checkpoint_files
+
+    names = {path.name for path in checkpoint_files()}
+    assert {"config.json", "model.safetensors", TRAINING_RECORD} <= names
