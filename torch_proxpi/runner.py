@@ -144,7 +144,9 @@ def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior],
             start = time.perf_counter()
             action, info = controller(state, prior=plan)
             clock["controller"] += prior_time + time.perf_counter() - start
-            ess.append(info["ess"] / controller.num_samples)
+            # A scheme that executes one candidate forms no importance weights: its ESS is n/a.
+            ess.append(info["ess"] / controller.num_samples if controller.scheme.forms_softmax_weights
+                       else torch.full_like(info["ess"], float("nan")))
             if diagnostics is not None:
                 start = time.perf_counter()
                 diagnostics.after_update(state, info, scored_task_cost=not controller.scheme.uses_residual_cost)
