@@ -1,12 +1,14 @@
 """How the report names and orders schemes, tasks, splits and settings (the paper's labels)."""
 from __future__ import annotations
 
-SCHEME_ORDER = ["vanilla", "warmstart", "mixture", "mixture_elite", "blend", "gpc_cem", "residual_mppi", "proxpi"]
+SCHEME_ORDER = ["vanilla", "warmstart", "mixture", "mixture_elite", "blend", "gpc_cem", "residual_mppi", "proxpi",
+                "proxpi_adaptive"]
 SCHEME_LABEL = {"vanilla": "Vanilla MPPI", "warmstart": "Warm-start", "mixture": "Mixture",
                 "mixture_elite": "Mixture-Elite", "blend": "Blend", "gpc_cem": "GPC-CEM",
-                "residual_mppi": "Residual-MPPI", "proxpi": "ProxPI"}
+                "residual_mppi": "Residual-MPPI", "proxpi": "ProxPI",
+                "proxpi_adaptive": "ProxPI (adaptive α)"}
 TASK_LABEL = {"nav2d": "2D navigation", "reach2d": "2D reaching", "fr3_obstacle": "FR3 obstacle",
-              "go2_rear": "Go2 rear-up", "g1_squat": "G1 squat"}
+              "go2_rear": "Go2 rear-up", "g1_squat": "G1 squat", "fr3_switch": "FR3 target switch"}
 
 
 def scheme_label(scheme: str) -> str:
