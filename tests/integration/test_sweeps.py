@@ -42,7 +42,10 @@ def test_the_ray_launcher_runs_a_multirun_on_a_local_ray_instance(tmp_path):
 
 def test_the_submitit_launcher_runs_a_multirun_as_local_jobs(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_submitit_launcher")
-    multirun(tmp_path, "controller.K=8,16", "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10")
+    # submitit's local controller races its parent to create a per-job `%j` folder and loses under load
+    # (FileNotFoundError on the job log); one shared folder exists before any job starts.
+    multirun(tmp_path, "controller.K=8,16", "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10",
+             f"hydra.launcher.submitit_folder={tmp_path}/.submitit")
     assert len(results(tmp_path)) == 2
 
 
