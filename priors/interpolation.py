@@ -1,8 +1,14 @@
 """The controlled prior interpolation of eq. 28: U_p(rho) = (1 - rho) U_ref + rho U_learned.
 
 U_ref comes from a higher-budget vanilla MPPI solve (K = 128 in the paper) from the current state,
-recomputed at every replan and carried across replans like any MPPI nominal; U_learned is the
-learned prior. rho = 0 is the reference plan, rho = 1 the learned-prior OOD condition.
+recomputed at every replan. The paper's text admits two readings, both here:
+
+- "fresh": every replan solves from the current state and carries nothing of its own: it starts
+  from the zero nominal and runs ``iterations`` MPPI updates;
+- "carried": a closed-loop MPPI that carries its own (shifted) nominal across replans, as any
+  MPPI does, and improves it ``iterations`` times per replan.
+
+U_learned is the learned prior. rho = 0 is the reference plan, rho = 1 the learned-prior OOD condition.
 """
 from __future__ import annotations
 
@@ -11,32 +17,56 @@ from typing import Sequence
 import torch
 from torch import Tensor, nn
 
+from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.mppi import MPPI
 from torch_proxpi.tasks.base import Scene
 
 # The reference draws its own noise stream, never the draws of the controller under test.
 REFERENCE_SEED_OFFSET = 1_000_003
+REFERENCE_READINGS = ("carried", "fresh")
 
 
 class ReferencePlanner(nn.Module):
-    """U_ref: the improved plan of a closed-loop MPPI on the task cost (its ``rollout_cost``)."""
+    """U_ref: ``iterations`` MPPI updates on the task cost (the controller's ``rollout_cost``) from the current state.
 
-    def __init__(self, controller: MPPI):
+    reading: "fresh" starts every replan from the zero nominal; "carried" starts from its own plan of
+    the previous replan, shifted by one step.
+    """
+
+    def __init__(self, controller: MPPI, reading: str = "carried", iterations: int = 1):
         super().__init__()
         if controller.rollout_cost is None:
             raise ValueError("the reference controller needs rollout_cost=(state, V) -> S, the task cost")
-        self.controller = controller
+        if reading not in REFERENCE_READINGS:
+            raise ValueError(f"reference must be one of {list(REFERENCE_READINGS)}, got {reading!r}")
+        if not isinstance(iterations, int) or isinstance(iterations, bool) or iterations < 1:
+            raise ValueError(f"reference_iterations must be an integer >= 1, got {iterations!r}")
+        self.controller, self.reading, self.iterations = controller, reading, iterations
+        self._start: Tensor | None = None
 
     def reset(self, batch_size: int, seeds: Sequence[int]) -> None:
         self.controller.reset(batch_size, seeds=[REFERENCE_SEED_OFFSET + int(s) for s in seeds])
+        self._start = self.controller.nominal.clone()  # the clamped zero nominal a fresh solve starts from
 
     def forward(self, state: Tensor, scene: Scene) -> Tensor:
-        _, info = self.controller(state)
-        return info["nominal"]
+        if self._start is None:
+            raise ValueError("call reset(batch_size, seeds) before the first reference plan")
+        controller = self.controller
+        plan = self._start if self.reading == "fresh" else controller.nominal
+        cost = lambda samples: controller.rollout_cost(state, samples)  # noqa: E731
+        for _ in range(self.iterations):
+            plan, _ = controller.improve(cost, plan, generator=controller.generators)
+        if self.reading == "carried":
+            controller.nominal = shift_nominal(plan.detach())
+        return plan
 
 
 class InterpolatedPrior(nn.Module):
-    """(1 - rho) * reference + rho * learned, both computed from the current state."""
+    """(1 - rho) * reference + rho * learned, both computed from the current state.
+
+    An endpoint whose weight is zero is not computed (it cannot change the plan): rho = 1 never
+    runs the reference, rho = 0 never runs the learned prior.
+    """
 
     def __init__(self, reference: ReferencePlanner, learned: nn.Module, rho: float):
         super().__init__()
@@ -51,4 +81,8 @@ class InterpolatedPrior(nn.Module):
         self.learned.reset(batch_size, seeds)
 
     def forward(self, state: Tensor, scene: Scene) -> Tensor:
+        if self.rho == 1.0:
+            return self.learned(state, scene)
+        if self.rho == 0.0:
+            return self.reference(state, scene)
         return torch.lerp(self.reference(state, scene), self.learned(state, scene), self.rho)

@@ -23,7 +23,7 @@ from torch_proxpi.runner import Diagnostics, EpisodeLog, TaskCost, run_episodes
 from torch_proxpi.schemes import Scheme
 from torch_proxpi.tasks.base import Task, temperature_for
 
-INTERPOLATION_KEYS = ("rho", "reference_samples")
+INTERPOLATION_KEYS = ("rho", "reference", "reference_samples", "reference_iterations")
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
@@ -51,14 +51,15 @@ def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, task_cost: Tas
     """The configured learned prior, wrapped in the interpolation of eq. 28 when prior.rho is set.
 
     The reference of eq. 28 is a vanilla MPPI at the task's own sigma and (vanilla) lambda, with
-    reference_samples rollouts.
+    reference_samples rollouts and reference_iterations updates per replan, "fresh" or "carried" (prior.reference).
     """
     learned = instantiate(learned_prior_config(cfg.prior), task=task, horizon=cfg.controller.T)
     rho = cfg.prior.get("rho")
     if rho is None:
         return learned
     reference = make_mppi(cfg, task, cfg.prior.reference_samples, sigma, task.lam_for("vanilla"), task_cost)
-    return InterpolatedPrior(ReferencePlanner(reference), learned, rho)
+    planner = ReferencePlanner(reference, cfg.prior.reference, cfg.prior.reference_iterations)
+    return InterpolatedPrior(planner, learned, rho)
 
 
 def run_identity(cfg: DictConfig) -> dict:

@@ -7,4 +7,8 @@ checkpoint: null
 allow_task_mismatch: false
 # Eq. 28: U_p(rho) = (1 - rho) U_ref + rho U_sac, U_ref from a vanilla MPPI with reference_samples per replan.
 rho: null
+# fresh: solved from the current state at every replan, from the zero nominal, carrying nothing;
+# carried: a closed-loop MPPI that carries its own shifted nominal across replans
+reference: carried
 reference_samples: 128
+reference_iterations: 1   # MPPI updates per replan
