@@ -1,18 +1,25 @@
 # @package _global_
-# Optuna search over ProxPI's alpha and the temperature lambda, maximising mean OOD progress.
+# Optuna search over ProxPI's alpha and the temperature lambda, maximising mean OOD progress on
+# seeds 0-49; the best values are then run once on the held-out seeds 1000-1049.
 #   python -m torch_proxpi +experiment=tune task=reach2d
 # The objective is the mean progress the app returns; the study's best values are in
-# outputs/tune/optimization_results.yaml.
+# outputs/tune/optimization_results.yaml, their held-out scores in outputs/tune/heldout_results.yaml
+# (the run itself in outputs/tune/heldout/).
 defaults:
   - override /hydra/sweeper: optuna
   - override /hydra/sweeper/sampler: tpe
   - override /scheme: proxpi
 task:
   ood: true
-seeds: 20
+seed: 0
+seeds: 50
 show_progress: false
 hydra:
   mode: MULTIRUN
+  callbacks:
+    heldout:
+      _target_: torch_proxpi.heldout.HeldOutConfirmation
+      seed: 1000   # the first held-out seed: it runs as many seeds as the study tuned on
   sweep:
     dir: outputs/tune
   sweeper:

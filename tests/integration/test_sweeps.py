@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import pytest
+from omegaconf import OmegaConf
 
 pytestmark = pytest.mark.integration
 
@@ -46,10 +47,18 @@ def test_the_submitit_launcher_runs_a_multirun_as_local_jobs(tmp_path):
     assert len(results(tmp_path)) == 2
 
 
-def test_optuna_tunes_alpha_and_lambda(tmp_path):
+def test_optuna_tunes_on_one_seed_range_and_confirms_on_another(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     done = subprocess.run([sys.executable, "-m", "torch_proxpi", "+experiment=tune", "seeds=2", "task.episode_steps=5",
                            "hydra.sweeper.n_trials=2", f"hydra.sweep.dir={tmp_path}"],
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert "best_params" in (tmp_path / "optimization_results.yaml").read_text()
+    study = OmegaConf.load(tmp_path / "optimization_results.yaml")
+    heldout = OmegaConf.load(tmp_path / "heldout_results.yaml")
+    assert heldout.best_params == study.best_params
+    assert list(heldout.tuning.seeds) == [0, 1] and list(heldout.heldout.seeds) == [1000, 1001]
+    record = json.loads((tmp_path / "heldout" / "results.json").read_text())
+    assert (record["seed"], record["seeds"]) == (1000, 2)
+    assert record["alpha"] == pytest.approx(study.best_params["scheme.alpha"])
+    assert record["lam"] == pytest.approx(study.best_params["controller.lam"])
+    assert heldout.heldout.progress_mean == pytest.approx(record["progress_mean"])
