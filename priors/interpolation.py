@@ -3,10 +3,15 @@
 U_ref comes from a higher-budget vanilla MPPI solve (K = 128 in the paper) from the current state,
 recomputed at every replan. The paper's text admits two readings, both here:
 
+- "carried" (the default): a closed-loop MPPI that carries its own (shifted) nominal across
+  replans, as any MPPI does, and improves it once per replan;
 - "fresh": every replan solves from the current state and carries nothing of its own: it starts
-  from the zero nominal and runs ``iterations`` MPPI updates;
-- "carried": a closed-loop MPPI that carries its own (shifted) nominal across replans, as any
-  MPPI does, and improves it ``iterations`` times per replan.
+  from the zero nominal and runs T (the horizon) MPPI updates, as many as each executed action
+  receives in the carried loop (one per replan from entering the horizon to its execution); at T
+  its plan reaches the carried reference's task cost (measured on nav2d OOD, issue 7).
+
+Of the two, "carried" is closer to the statistics the paper reports for Fig. 3 (warm-start's
+failure on reaching from rho = 0.3, the navigation reset fraction); see README's Fig. 3 notes.
 
 U_learned is the learned prior. rho = 0 is the reference plan, rho = 1 the learned-prior OOD condition.
 """
@@ -30,15 +35,18 @@ class ReferencePlanner(nn.Module):
     """U_ref: ``iterations`` MPPI updates on the task cost (the controller's ``rollout_cost``) from the current state.
 
     reading: "fresh" starts every replan from the zero nominal; "carried" starts from its own plan of
-    the previous replan, shifted by one step.
+    the previous replan, shifted by one step. iterations: None is the reading's own count, 1 carried
+    and the horizon T fresh.
     """
 
-    def __init__(self, controller: MPPI, reading: str = "carried", iterations: int = 1):
+    def __init__(self, controller: MPPI, reading: str = "carried", iterations: int | None = None):
         super().__init__()
         if controller.rollout_cost is None:
             raise ValueError("the reference controller needs rollout_cost=(state, V) -> S, the task cost")
         if reading not in REFERENCE_READINGS:
             raise ValueError(f"reference must be one of {list(REFERENCE_READINGS)}, got {reading!r}")
+        if iterations is None:
+            iterations = controller.horizon if reading == "fresh" else 1
         if not isinstance(iterations, int) or isinstance(iterations, bool) or iterations < 1:
             raise ValueError(f"reference_iterations must be an integer >= 1, got {iterations!r}")
         self.controller, self.reading, self.iterations = controller, reading, iterations

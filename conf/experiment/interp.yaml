@@ -2,6 +2,8 @@
 # Controlled prior interpolation (eq. 28, Fig. 3) and the reset statistic at every rho, OOD.
 #   python -m torch_proxpi +experiment=interp
 #   python -m torch_proxpi.report outputs/interp
+# The reference plan's other reading (conf/prior/sac.yaml), into its own folder (~20x the reference's cost):
+#   python -m torch_proxpi +experiment=interp prior.reference=fresh hydra.sweep.dir=outputs/interp_fresh
 # Local runs go through parallel processes (joblib); a killed sweep started again skips finished runs.
 defaults:
   - override /hydra/launcher: joblib

@@ -7,8 +7,10 @@ checkpoint: null
 allow_task_mismatch: false
 # Eq. 28: U_p(rho) = (1 - rho) U_ref + rho U_sac, U_ref from a vanilla MPPI with reference_samples per replan.
 rho: null
-# fresh: solved from the current state at every replan, from the zero nominal, carrying nothing;
-# carried: a closed-loop MPPI that carries its own shifted nominal across replans
+# The reference plan of eq. 28 (both readings of the paper's text, priors/interpolation.py):
+# carried: a closed-loop MPPI that carries its own shifted nominal across replans (the default:
+#   closer to the paper's reported Fig. 3 statistics);
+# fresh: solved from the current state at every replan, from the zero nominal, carrying nothing.
 reference: carried
 reference_samples: 128
-reference_iterations: 1   # MPPI updates per replan
+reference_iterations: null   # MPPI updates per replan; null: the reading's own, 1 carried, T (horizon) fresh

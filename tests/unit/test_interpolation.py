@@ -30,7 +30,7 @@ def plan_cost(state, V):
     return (state[:, None, None, :] + 0.1 * V.cumsum(dim=2)).square().sum(dim=(-2, -1))
 
 
-def reference(reading="carried", iterations=1, batch=2):
+def reference(reading="carried", iterations=None, batch=2):
     planner = ReferencePlanner(MPPI(horizon=T, action_dim=NU, num_samples=256, sigma=0.5, temperature=0.05,
                                     rollout_cost=plan_cost), reading, iterations)
     planner.reset(batch, seeds=range(batch))
@@ -74,6 +74,13 @@ def test_a_fresh_solve_improves_with_its_iterations():
     state = torch.ones(2, NU)
     costs = [plan_cost(state, reference("fresh", n)(state, None)[:, None]).mean() for n in (1, 4, 16)]
     assert costs[0] > costs[1] > costs[2]
+
+
+@pytest.mark.parametrize("reading, own", [("carried", 1), ("fresh", T)])
+def test_each_reading_has_its_own_iteration_count_by_default(reading, own):
+    state = torch.ones(2, NU)
+    assert reference(reading).iterations == own
+    assert torch.equal(reference(reading)(state, None), reference(reading, own)(state, None))
 
 
 def test_a_fresh_reference_leaves_no_plan_of_its_own():
