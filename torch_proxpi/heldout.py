@@ -47,7 +47,8 @@ class HeldOutConfirmation(Callback):
         sweep_dir = Path(config.hydra.sweep.dir).resolve()
         study = sweep_dir / STUDY_NAME
         if not study.is_file():
-            raise SystemExit(f"error: no {STUDY_NAME} in {sweep_dir}: the held-out confirmation follows an Optuna study")
+            raise SystemExit(f"error: no {STUDY_NAME} in {sweep_dir}: the held-out confirmation follows an "
+                             f"Optuna study")
         results = OmegaConf.to_container(OmegaConf.load(study))
         tuned, heldout = seed_range(config.seed, config.seeds), seed_range(self.seed, config.seeds)
         if set(tuned) & set(heldout):
@@ -68,4 +69,5 @@ class HeldOutConfirmation(Callback):
         }
         OmegaConf.save(OmegaConf.create(summary), sweep_dir / HELDOUT_NAME)
         print(f"held-out seeds {heldout.start}-{heldout.stop - 1}: progress {record['progress_mean']:.3f} "
-              f"(tuning seeds {tuned.start}-{tuned.stop - 1}: {results['best_value']:.3f}) -> {sweep_dir / HELDOUT_NAME}")
+              f"(tuning seeds {tuned.start}-{tuned.stop - 1}: {results['best_value']:.3f}) "
+              f"-> {sweep_dir / HELDOUT_NAME}")
