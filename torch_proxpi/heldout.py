@@ -60,6 +60,8 @@ class HeldOutConfirmation(Callback):
         if subprocess.run(command).returncode != 0:
             raise SystemExit(f"error: the held-out confirmation run failed: {' '.join(command)}")
         record = read_results(run_dir / RESULTS_NAME)
+        if record is None:
+            raise SystemExit(f"error: the held-out confirmation run left no valid {RESULTS_NAME} in {run_dir}")
         summary = {
             "best_params": results["best_params"],
             "tuning": {"seeds": [tuned.start, tuned.stop - 1], "progress_mean": results["best_value"]},
