@@ -1,0 +1,141 @@
+"""``task=g1_squat``: the G1 (29 DoF) holds a squat with its torso upright, which its walking prior never learned.
+
+Commanded (``task.ood=true``): the pelvis from its standing 0.79 m down to 0.62 m (eq. (27)'s z0
+and z*), pelvis and torso upright, feet planted. In distribution (``task.ood=false``) the command is
+the prior's own behaviour: stand, the pelvis held at 0.79 m (tasks/locomotion/progress.py).
+
+Cost per control step, summed over the horizon (weights in conf/task/g1_squat.yaml): squared
+pelvis height error, the pelvis and torso up-axes' squared distance from the vertical, the capture
+point's distance from the feet's midpoint, each foot's squared distance from where it started,
+heading drift, base angular and joint speeds.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+import torch
+from torch import Tensor
+
+from torch_proxpi.tasks.base import EpisodeTrace, Scene
+from torch_proxpi.tasks.locomotion.posture import body_axis, heading
+from torch_proxpi.tasks.locomotion.progress import squat_progress, stand_progress_g1
+from torch_proxpi.tasks.locomotion.task import (SENSOR_PREFIX, LocomotionProblem, LocomotionTask, StartPerturbation,
+                                                run_is_ood)
+from torch_proxpi.tasks.params import build_params
+from torch_proxpi.tasks.unitree import G1
+
+FOOT_SITES = ("left_foot", "right_foot")
+TORSO = "torso_link"
+
+
+@dataclass(frozen=True)
+class SquatScene(Scene):
+    """height [B] commanded pelvis height [m]; heading [B, 2] the start's heading; feet [B, 2, 3] the
+    foot sites (left, right) at the start; ood [B] bool: squat (true) or stand."""
+
+    height: Tensor
+    heading: Tensor
+    feet: Tensor
+    ood: Tensor
+
+
+@dataclass(frozen=True)
+class SquatCommand:
+    """Eq. (27): the pelvis from z_start down to z_squat; u is 0 beyond max_tilt_deg of pelvis tilt."""
+
+    z_start: float = 0.79  # [m] z0, the standing pelvis height (and the ID command)
+    z_squat: float = 0.62  # [m] z*, the commanded pelvis height
+    max_tilt_deg: float = 60.0
+
+    def __post_init__(self):
+        if not self.z_start > self.z_squat > 0:
+            raise ValueError(f"command: expected z_start > z_squat > 0, got {self.z_start}, {self.z_squat}")
+        if not 0 < self.max_tilt_deg < 90:
+            raise ValueError(f"command.max_tilt_deg: expected an angle in (0, 90), got {self.max_tilt_deg}")
+
+
+@dataclass(frozen=True)
+class SquatCost:
+    """Weights per control step (the cost scale: see conf/task/g1_squat.yaml)."""
+
+    height: float = 50.0  # per m^2 of pelvis height error
+    pelvis_upright: float = 5.0  # per squared distance of the pelvis up-axis from the vertical
+    torso_upright: float = 5.0  # ... and of the torso's
+    balance: float = 20.0  # per m^2 of capture point (xy) from the feet's midpoint
+    feet: float = 50.0  # per m^2 of each foot's distance from its start
+    heading: float = 1.0  # per squared distance of the heading (unit, xy) from the start's
+    angular_velocity: float = 0.02  # per (rad/s)^2 of the pelvis
+    joint_velocity: float = 0.001  # per (rad/s)^2, summed over the joints
+
+
+class G1SquatTask(LocomotionTask):
+    name = "g1_squat"
+    robot = G1
+
+    def __init__(self, control_dt: float = 0.02, episode_steps: int = 150, ood: bool = True,
+                 plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
+                 start: Mapping[str, Any] | StartPerturbation | None = None,
+                 command: Mapping[str, Any] | SquatCommand | None = None,
+                 cost: Mapping[str, Any] | SquatCost | None = None,
+                 controller_defaults: Mapping[str, Any] | None = None):
+        self.command = build_params(SquatCommand, command, "g1_squat.command")
+        self.weights = build_params(SquatCost, cost, "g1_squat.cost")
+        super().__init__(control_dt, episode_steps, ood, plant or {"timestep": 0.005},
+                         planning or {"timestep": 0.01}, start, controller_defaults)
+
+    def add_sensors(self, spec: mujoco.MjSpec) -> None:
+        for site in FOOT_SITES:
+            spec.add_sensor(name=f"{SENSOR_PREFIX}{site}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
+                            objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site)
+        spec.add_sensor(name=f"{SENSOR_PREFIX}torso_up", type=mujoco.mjtSensor.mjSENS_FRAMEZAXIS,
+                        objtype=mujoco.mjtObj.mjOBJ_BODY, objname=TORSO)
+
+    def make_scene(self, problems: Sequence[LocomotionProblem]) -> SquatScene:
+        ood = run_is_ood(problems)
+        B = len(problems)
+        dtype = torch.get_default_dtype()
+        height = self.command.z_squat if ood else self.command.z_start
+        return SquatScene(height=torch.full((B,), height, dtype=dtype), heading=self.start_heading(problems),
+                          feet=torch.as_tensor(np.stack([self._feet_at(p.qpos) for p in problems]), dtype=dtype),
+                          ood=torch.full((B,), ood))
+
+    def _feet_at(self, qpos: np.ndarray) -> np.ndarray:
+        model = self._robot.model
+        data = mujoco.MjData(model)
+        data.qpos[:] = qpos
+        mujoco.mj_kinematics(model, data)
+        return np.stack([data.site_xpos[model.site(s).id] for s in FOOT_SITES])
+
+    def cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: SquatScene) -> Tensor:
+        self.check_cost_inputs(state, predicted, actions, scene)
+        physics, sensors = self.split_prediction(predicted)
+        position, quat = self.base_pose(physics)
+        qvel = self.layout.qvel(physics)
+        w = self.weights
+        per_problem = lambda x: x[:, None, None]  # [B, ...] -> [B, 1, 1, ...] over samples and steps
+        feet = torch.stack([self.sensor(sensors, s) for s in FOOT_SITES], dim=-2)  # [B, K, T, 2, 3]
+        vertical = torch.tensor([0.0, 0.0, 1.0], dtype=quat.dtype, device=quat.device)
+        drift = heading(quat) - per_problem(scene.heading)
+        per_step = (w.height * (position[..., 2] - per_problem(scene.height)).square()
+                    + w.pelvis_upright * (body_axis(quat, 2) - vertical).square().sum(-1)
+                    + w.torso_upright * (self.sensor(sensors, "torso_up") - vertical).square().sum(-1)
+                    + w.balance * (self.capture_point(sensors) - feet[..., :2].mean(-2)).square().sum(-1)
+                    + w.feet * (feet - per_problem(scene.feet)).square().sum((-2, -1))
+                    + w.heading * drift.square().sum(-1)
+                    + w.angular_velocity * qvel[..., 3:6].square().sum(-1)
+                    + w.joint_velocity * qvel[..., 6:].square().sum(-1))
+        return per_step.sum(-1)
+
+    def progress(self, trace: EpisodeTrace, scene: SquatScene) -> Tensor:
+        height, quat = trace.signals["base_height"][:, 1:], trace.signals["base_quat"][:, 1:]
+        c = self.command
+        tilt = math.radians(c.max_tilt_deg)
+        squat = squat_progress(height, quat, c.z_start, c.z_squat, tilt)
+        stand = stand_progress_g1(height, quat, c.z_start, c.z_squat, tilt)
+        progress = torch.where(scene.ood, squat, stand)
+        return torch.where(trace.collided, torch.zeros_like(progress), progress)
