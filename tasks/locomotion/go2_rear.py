@@ -81,6 +81,8 @@ class RearCost:
     heading: float = 1.0  # per squared distance of the heading (unit, xy) from the start's
     angular_velocity: float = 0.02  # per (rad/s)^2 of the base
     joint_velocity: float = 0.001  # per (rad/s)^2, summed over the joints
+    knee: float = 0.0  # per m^2 a hind knee is below knee_clearance (kneeling on the shins is no rear-up)
+    knee_clearance: float = 0.10  # [m]
 
 
 class Go2RearTask(LocomotionTask):
@@ -102,6 +104,9 @@ class Go2RearTask(LocomotionTask):
         for foot in FEET:
             spec.add_sensor(name=f"{SENSOR_PREFIX}foot_{foot}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
                             objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=foot)
+        for foot in HIND_FEET:  # the calf body's origin is the knee
+            spec.add_sensor(name=f"{SENSOR_PREFIX}knee_{foot}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
+                            objtype=mujoco.mjtObj.mjOBJ_BODY, objname=f"{foot}_calf")
 
     def make_scene(self, problems: Sequence[LocomotionProblem]) -> RearScene:
         ood = run_is_ood(problems)
@@ -126,13 +131,16 @@ class Go2RearTask(LocomotionTask):
         every = sum(self.sensor(sensors, f"foot_{f}")[..., :2] for f in FEET) / len(FEET)
         support = torch.where(rear[..., None], hind, every)
         drift = heading(quat) - per_problem(scene.heading)
+        kneeling = sum((w.knee_clearance - self.sensor(sensors, f"knee_{f}")[..., 2]).clamp_min(0.0).square()
+                       for f in HIND_FEET)
         per_step = (w.height * (position[..., 2] - per_problem(scene.height)).square()
                     + w.nose * (nose - per_problem(target)).square().sum(-1)
                     + w.roll * body_axis(quat, 1)[..., 2].square()
                     + w.balance * (self.capture_point(sensors) - support).square().sum(-1)
                     + w.heading * drift.square().sum(-1)
                     + w.angular_velocity * qvel[..., 3:6].square().sum(-1)
-                    + w.joint_velocity * qvel[..., 6:].square().sum(-1))
+                    + w.joint_velocity * qvel[..., 6:].square().sum(-1)
+                    + w.knee * kneeling)
         return per_step.sum(-1)
 
     def progress(self, trace: EpisodeTrace, scene: RearScene) -> Tensor:
