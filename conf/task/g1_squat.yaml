@@ -23,17 +23,18 @@ task:
     z_squat: 0.62        # [m] eq. 27 z*: the commanded pelvis height
     max_tilt_deg: 60.0   # u = 0 beyond this pelvis tilt
   cost:                  # per control step, summed over the horizon
-    height: 50.0         # per m^2 of pelvis height error
-    pelvis_upright: 5.0  # per squared distance of the pelvis up-axis from the vertical
-    torso_upright: 5.0   # ... and of the torso's
-    balance: 20.0        # per m^2 of capture point from the feet's midpoint
-    feet: 50.0           # per m^2 of each foot's distance from its start
-    heading: 1.0         # per squared distance of the heading from the start's
-    angular_velocity: 0.02   # per (rad/s)^2 of the pelvis
-    joint_velocity: 0.001    # per (rad/s)^2, summed over the joints
+    height: 200.0         # per m^2 of pelvis height error
+    pelvis_upright: 20.0  # per squared distance of the pelvis up-axis from the vertical
+    torso_upright: 20.0   # ... and of the torso's
+    balance: 80.0        # per m^2 of capture point from the feet's midpoint
+    feet: 200.0           # per m^2 of each foot's distance from its start
+    heading: 4.0         # per squared distance of the heading from the start's
+    angular_velocity: 0.08   # per (rad/s)^2 of the pelvis
+    joint_velocity: 0.004    # per (rad/s)^2, summed over the joints
   controller_defaults:   # Table I
     backend: mujoco
-    noise: gaussian
+    noise: spline        # 4 knots interpolated over the 40 steps (measured against i.i.d.: see the report)
+    knots: 4
     K: 64
     T: 40
     # [rad] per actuator, in actuator order (a unit test checks it against the joint names):

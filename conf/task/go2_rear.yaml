@@ -30,6 +30,8 @@ task:
     heading: 1.0         # per squared distance of the heading from the start's
     angular_velocity: 0.02   # per (rad/s)^2 of the base
     joint_velocity: 0.001    # per (rad/s)^2, summed over the joints
+    knee: 0.0            # per m^2 a hind knee is below knee_clearance (kneeling on the shins is no rear-up)
+    knee_clearance: 0.10 # [m]
   controller_defaults:   # Table I
     backend: mujoco
     noise: gaussian

@@ -63,14 +63,14 @@ class SquatCommand:
 class SquatCost:
     """Weights per control step (the cost scale: see conf/task/g1_squat.yaml)."""
 
-    height: float = 50.0  # per m^2 of pelvis height error
-    pelvis_upright: float = 5.0  # per squared distance of the pelvis up-axis from the vertical
-    torso_upright: float = 5.0  # ... and of the torso's
-    balance: float = 20.0  # per m^2 of capture point (xy) from the feet's midpoint
-    feet: float = 50.0  # per m^2 of each foot's distance from its start
-    heading: float = 1.0  # per squared distance of the heading (unit, xy) from the start's
-    angular_velocity: float = 0.02  # per (rad/s)^2 of the pelvis
-    joint_velocity: float = 0.001  # per (rad/s)^2, summed over the joints
+    height: float = 200.0  # per m^2 of pelvis height error
+    pelvis_upright: float = 20.0  # per squared distance of the pelvis up-axis from the vertical
+    torso_upright: float = 20.0  # ... and of the torso's
+    balance: float = 80.0  # per m^2 of capture point (xy) from the feet's midpoint
+    feet: float = 200.0  # per m^2 of each foot's distance from its start
+    heading: float = 4.0  # per squared distance of the heading (unit, xy) from the start's
+    angular_velocity: float = 0.08  # per (rad/s)^2 of the pelvis
+    joint_velocity: float = 0.004  # per (rad/s)^2, summed over the joints
 
 
 class G1SquatTask(LocomotionTask):

@@ -1,0 +1,130 @@
+"""The Go2 rear-up and G1 squat platforms on real MuJoCo with the real Unitree RL Lab priors."""
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from torch_proxpi.priors.unitree import load_unitree_prior, policy_dir
+from torch_proxpi.tasks.locomotion import G1SquatTask, Go2RearTask
+from torch_proxpi.tasks.locomotion.task import floor_clearance
+
+pytestmark = pytest.mark.integration
+
+TASKS = {"go2_rear": Go2RearTask, "g1_squat": G1SquatTask}
+
+
+@pytest.fixture(scope="module", params=sorted(TASKS))
+def task(request):
+    torch.set_num_threads(1)
+    return TASKS[request.param]()
+
+
+def test_the_task_commands_joint_targets_within_the_joint_ranges_from_perturbed_stands(task):
+    robot = task._robot
+    low, high = task.action_bounds()
+    assert task.action_dim == robot.nu == low.shape[0] and torch.all(low < high)
+    assert np.allclose(low.numpy(), robot.ctrl_low, atol=1e-6) and np.allclose(high.numpy(), robot.ctrl_high, atol=1e-6)
+    starts = [task.start_qpos(s) for s in (0, 1)]
+    offsets = starts[0][robot.joint_qpos] - robot.standing_qpos[robot.joint_qpos]
+    assert 0 < np.abs(offsets).max() <= task.start.joint_angle + 1e-12
+    assert not np.allclose(starts[0], starts[1])  # a seed is its own start
+    assert all(abs(floor_clearance(robot.model, q)) < 1e-6 for q in starts)  # the lowest point on the floor
+    env = task.make_env([0, 1])
+    state = env.reset()
+    nominal = task.initial_nominal(state, 5)
+    assert nominal.shape == (2, 5, task.action_dim)
+    assert torch.allclose(nominal[1, 3], torch.as_tensor(robot.standing_ctrl.copy(), dtype=nominal.dtype))
+
+
+def test_the_prior_keeps_the_robot_standing_in_the_task_plant(task):
+    """One second of the standing policy alone, from two perturbed starts: the ID stand scores near 1."""
+    env = task.make_env([0, 1], ood=False)
+    prior = load_unitree_prior(task, horizon=3)
+    state = env.reset()
+    prior.reset(2, [0, 1])
+    with torch.no_grad():
+        for _ in range(50):
+            state = env.step(prior(state, env.scene)[:, 0])
+    progress = task.progress(env.trace(), env.scene)
+    assert progress.min() > 0.9, progress
+    assert prior.nan_steps.tolist() == [0, 0]
+
+
+def test_a_standing_robot_makes_no_progress_on_the_ood_command(task):
+    env = task.make_env([0], ood=True)
+    state = env.reset()
+    for _ in range(8):
+        state = env.step(task.initial_nominal(state, 1)[:, 0])
+    assert task.progress(env.trace(), env.scene).item() < 0.1
+
+
+def test_the_cost_prefers_the_commanded_posture(task):
+    """Predictions that hold the stand cost more under the OOD command than under the ID one."""
+    costs = {}
+    for ood in (False, True):
+        env = task.make_env([0], ood=ood)
+        state = env.reset()
+        actions = task.initial_nominal(state, 4)[:, None]
+        with task.make_planning_model(env, "mujoco") as model:
+            costs[ood] = task.cost(state, model.rollout(state, actions), actions, env.scene).item()
+    assert np.isfinite(list(costs.values())).all() and costs[True] > 5 * costs[False]
+
+
+def app(*overrides):
+    return subprocess.run([sys.executable, "-m", "torch_proxpi", *overrides], capture_output=True, text=True,
+                          timeout=600)
+
+
+SHORT = ["prior=unitree", "seeds=1", "task.episode_steps=3", "controller.K=8", "show_progress=false"]
+
+
+@pytest.mark.parametrize("name, scheme", [("go2_rear", "proxpi"), ("g1_squat", "mixture")])
+def test_a_short_run_through_the_app_writes_results(tmp_path, name, scheme):
+    out = tmp_path / "run"
+    done = app(f"task={name}", f"scheme={scheme}", *SHORT, f"hydra.run.dir={out}")
+    assert done.returncode == 0, done.stderr
+    record = json.loads((out / "results.json").read_text())
+    assert record["task"] == name and record["ood"] is True and record["K"] == 8 and record["T"] == 40
+    assert len(record["progress"]) == 1 and np.isfinite(record["progress"]).all()
+    assert any(p.endswith("policy.onnx") for p in record["files_sha256"])
+    with np.load(out / "diagnostics.npz") as diagnostics:
+        assert diagnostics["base_height"].shape == (1, 4) and diagnostics["base_quat"].shape == (1, 4, 4)
+
+
+def policy_copy(tmp_path, folder):
+    copy = tmp_path / "policy"
+    shutil.copytree(policy_dir(folder), copy)
+    return copy
+
+
+def refused(tmp_path, copy):
+    done = app("task=go2_rear", "scheme=warmstart", *SHORT, f"prior.directory={copy}", f"hydra.run.dir={tmp_path / 'run'}")
+    assert done.returncode != 0 and "error:" in done.stderr and "Traceback" not in done.stderr, done.stderr
+    return done.stderr
+
+
+def test_a_deploy_file_of_another_size_than_the_model_is_a_clear_error_through_the_app(tmp_path):
+    """The G1's 29-joint deploy.yaml (and its ONNX) on the 12-actuator Go2."""
+    message = refused(tmp_path, policy_copy(tmp_path, "g1_29dof_velocity_v0"))
+    assert "29 policy joints, the go2 model has 12 actuators" in message
+
+
+def test_an_onnx_whose_input_does_not_fit_the_observation_is_a_clear_error_through_the_app(tmp_path):
+    copy = policy_copy(tmp_path, "go2_velocity_fork")
+    shutil.copy(policy_dir("g1_29dof_velocity_v0") / "policy.onnx", copy / "policy.onnx")
+    message = refused(tmp_path, copy)
+    assert "takes 480 inputs" in message and "observation of 45" in message
+
+
+def test_a_deploy_file_trained_with_other_gains_is_a_clear_error_through_the_app(tmp_path):
+    copy = policy_copy(tmp_path, "go2_velocity_fork")
+    deploy = copy / "deploy.yaml"
+    deploy.write_text(deploy.read_text().replace("stiffness: [25.0,", "stiffness: [30.0,", 1))
+    message = refused(tmp_path, copy)
+    assert "'FR_hip_joint' was trained with kp=30.0" in message
