@@ -23,18 +23,17 @@ task:
     z_high: 0.65         # [m] eq. 26 (full height progress); the commanded base height
     pitch_deg: 90.0      # commanded nose-up pitch; phi = 1 - angle(nose, commanded nose) / pitch
   cost:                  # per control step, summed over the horizon
-    height: 20.0         # per m^2 of base height error
-    nose: 5.0            # per squared distance of the nose (unit body x-axis) from the commanded one
-    roll: 5.0            # per squared vertical component of the body y-axis
-    balance: 20.0        # per m^2 of capture point from the support feet's midpoint (hind feet when rearing)
-    heading: 1.0         # per squared distance of the heading from the start's
-    angular_velocity: 0.02   # per (rad/s)^2 of the base
-    joint_velocity: 0.001    # per (rad/s)^2, summed over the joints
-    knee: 0.0            # per m^2 a hind knee is below knee_clearance (kneeling on the shins is no rear-up)
-    knee_clearance: 0.10 # [m]
+    height: 60.0         # per m^2 of base height error
+    nose: 15.0            # per squared distance of the nose (unit body x-axis) from the commanded one
+    roll: 15.0            # per squared vertical component of the body y-axis
+    balance: 60.0        # per m^2 of capture point from the support feet's midpoint (hind feet when rearing)
+    heading: 3.0         # per squared distance of the heading from the start's
+    angular_velocity: 0.06   # per (rad/s)^2 of the base
+    joint_velocity: 0.003    # per (rad/s)^2, summed over the joints
   controller_defaults:   # Table I
     backend: mujoco
-    noise: gaussian
+    noise: spline        # 4 knots interpolated over the 40 steps (measured against i.i.d.: see the report)
+    knots: 4
     K: 128
     T: 40
     sigma: 0.10

@@ -74,15 +74,13 @@ class RearCommand:
 class RearCost:
     """Weights per control step (the cost scale: see conf/task/go2_rear.yaml)."""
 
-    height: float = 20.0  # per m^2 of base height error
-    nose: float = 5.0  # per squared distance of the unit nose vector from the commanded one (0..4)
-    roll: float = 5.0  # per squared vertical component of the body y-axis
-    balance: float = 20.0  # per m^2 of capture point (xy) from the support feet's midpoint
-    heading: float = 1.0  # per squared distance of the heading (unit, xy) from the start's
-    angular_velocity: float = 0.02  # per (rad/s)^2 of the base
-    joint_velocity: float = 0.001  # per (rad/s)^2, summed over the joints
-    knee: float = 0.0  # per m^2 a hind knee is below knee_clearance (kneeling on the shins is no rear-up)
-    knee_clearance: float = 0.10  # [m]
+    height: float = 60.0  # per m^2 of base height error
+    nose: float = 15.0  # per squared distance of the unit nose vector from the commanded one (0..4)
+    roll: float = 15.0  # per squared vertical component of the body y-axis
+    balance: float = 60.0  # per m^2 of capture point (xy) from the support feet's midpoint
+    heading: float = 3.0  # per squared distance of the heading (unit, xy) from the start's
+    angular_velocity: float = 0.06  # per (rad/s)^2 of the base
+    joint_velocity: float = 0.003  # per (rad/s)^2, summed over the joints
 
 
 class Go2RearTask(LocomotionTask):
@@ -104,9 +102,6 @@ class Go2RearTask(LocomotionTask):
         for foot in FEET:
             spec.add_sensor(name=f"{SENSOR_PREFIX}foot_{foot}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
                             objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=foot)
-        for foot in HIND_FEET:  # the calf body's origin is the knee
-            spec.add_sensor(name=f"{SENSOR_PREFIX}knee_{foot}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
-                            objtype=mujoco.mjtObj.mjOBJ_BODY, objname=f"{foot}_calf")
 
     def make_scene(self, problems: Sequence[LocomotionProblem]) -> RearScene:
         ood = run_is_ood(problems)
@@ -131,16 +126,13 @@ class Go2RearTask(LocomotionTask):
         every = sum(self.sensor(sensors, f"foot_{f}")[..., :2] for f in FEET) / len(FEET)
         support = torch.where(rear[..., None], hind, every)
         drift = heading(quat) - per_problem(scene.heading)
-        kneeling = sum((w.knee_clearance - self.sensor(sensors, f"knee_{f}")[..., 2]).clamp_min(0.0).square()
-                       for f in HIND_FEET)
         per_step = (w.height * (position[..., 2] - per_problem(scene.height)).square()
                     + w.nose * (nose - per_problem(target)).square().sum(-1)
                     + w.roll * body_axis(quat, 1)[..., 2].square()
                     + w.balance * (self.capture_point(sensors) - support).square().sum(-1)
                     + w.heading * drift.square().sum(-1)
                     + w.angular_velocity * qvel[..., 3:6].square().sum(-1)
-                    + w.joint_velocity * qvel[..., 6:].square().sum(-1)
-                    + w.knee * kneeling)
+                    + w.joint_velocity * qvel[..., 6:].square().sum(-1))
         return per_step.sum(-1)
 
     def progress(self, trace: EpisodeTrace, scene: RearScene) -> Tensor:
