@@ -22,7 +22,7 @@ task:
     z_start: 0.79        # [m] eq. 27 z0: the standing pelvis height (and the ID command)
     z_squat: 0.62        # [m] eq. 27 z*: the commanded pelvis height
     max_tilt_deg: 60.0   # u = 0 beyond this pelvis tilt
-  cost:                  # per control step, summed over the horizon
+  cost:                  # per control step, summed over the horizon (the cost scale: see the task module)
     height: 200.0         # per m^2 of pelvis height error
     pelvis_upright: 20.0  # per squared distance of the pelvis up-axis from the vertical
     torso_upright: 20.0   # ... and of the torso's

@@ -22,7 +22,7 @@ task:
     z_low: 0.31          # [m] eq. 26 (0 height progress); the ID standing height
     z_high: 0.65         # [m] eq. 26 (full height progress); the commanded base height
     pitch_deg: 90.0      # commanded nose-up pitch; phi = 1 - angle(nose, commanded nose) / pitch
-  cost:                  # per control step, summed over the horizon
+  cost:                  # per control step, summed over the horizon (the cost scale: see the task module)
     height: 60.0         # per m^2 of base height error
     nose: 15.0            # per squared distance of the nose (unit body x-axis) from the commanded one
     roll: 15.0            # per squared vertical component of the body y-axis

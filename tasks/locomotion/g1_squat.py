@@ -8,6 +8,12 @@ Cost per control step, summed over the horizon (weights in conf/task/g1_squat.ya
 pelvis height error, the pelvis and torso up-axes' squared distance from the vertical, the capture
 point's distance from the feet's midpoint, each foot's squared distance from where it started,
 heading drift, base angular and joint speeds.
+
+Cost scale (what alpha's pull is measured against): from the standing start one control step costs
+about 12 (mostly the height term, 200 * 0.17^2 = 5.8, and the settling feet), a 40-step horizon about
+5e2, and Table I's lambda=0.5 weights the spline samples at ESS/K ~0.03 (measured, seed 0). With
+alpha=0.1, ProxPI's term is 0.1 * 40 * 6 * 0.4^2 = 3.8 for a squat nominal 0.4 rad from the standing
+targets on the six sagittal leg joints: a weak pull next to the task cost.
 """
 from __future__ import annotations
 

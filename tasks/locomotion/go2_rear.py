@@ -16,6 +16,12 @@ Cost per control step, summed over the horizon (weights in conf/task/go2_rear.ya
 height error, squared distance of the nose (body x-axis) from the commanded nose direction, roll
 (the body y-axis leaving the floor plane), the capture point's distance from the support feet
 (the hind feet when rearing, all four when standing), heading drift, base angular and joint speeds.
+
+Cost scale (what alpha's pull is measured against): from the standing start one control step costs
+about 42 (nose 30, height 7, balance 2), a 40-step horizon about 1.7e3, and Table I's lambda=10
+weights the spline samples at ESS/K ~0.2 (measured, seed 0). ProxPI's term alpha ||V - U_p||^2
+with alpha=5 adds 5 * 480 * sigma^2 = 24 for a sample at sigma=0.1 around a nominal on the prior,
+and about 300 for a rear-up nominal 0.5 rad from the standing targets on 6 of the 12 joints.
 """
 from __future__ import annotations
 
