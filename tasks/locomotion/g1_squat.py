@@ -82,6 +82,8 @@ class SquatCost:
 class G1SquatTask(LocomotionTask):
     name = "g1_squat"
     robot = G1
+    view_distance = 2.6
+    view_height = 0.6
 
     def __init__(self, control_dt: float = 0.02, episode_steps: int = 150, ood: bool = True,
                  plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,

@@ -65,6 +65,9 @@ class LocomotionTask(MujocoTask):
     """A floor-standing Unitree robot; subclasses add their scene, sensors, cost and progress."""
 
     robot: UnitreeRobot
+    #: side view of the render path (Fig. 2, render=true): camera distance [m] and look-at height [m]
+    view_distance: float = 1.6
+    view_height: float = 0.35
 
     def __init__(self, control_dt: float, episode_steps: int, ood: bool, plant: Mapping[str, Any],
                  planning: Mapping[str, Any], start: Mapping[str, Any] | StartPerturbation | None,
@@ -118,6 +121,12 @@ class LocomotionTask(MujocoTask):
 
     def measure(self, model: mujoco.MjModel, data: mujoco.MjData) -> dict[str, np.ndarray]:
         return {"base_height": np.array(data.xpos[self._base, 2]), "base_quat": data.xquat[self._base].copy()}
+
+    def render_view(self, env) -> dict[str, Any]:
+        """From the robot's left, slightly above: a rear-up or a squat shows in profile."""
+        x, y = env.datas[0].qpos[:2]
+        return {"azimuth": 90.0, "elevation": -10.0, "distance": self.view_distance,
+                "lookat": np.array([x, y, self.view_height])}
 
     # ------------------------------------------------------------------ control
     def action_bounds(self) -> tuple[Tensor, Tensor]:
