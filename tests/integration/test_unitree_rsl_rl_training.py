@@ -2,7 +2,10 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
+import numpy as np
 import pytest
 import torch
 
@@ -29,6 +32,15 @@ def test_training_resumes_and_its_checkpoint_is_a_prior(tmp_path):
     prior.reset(1, [0])
     U = prior(torch.tensor(robot_model(GO2).standing_state(), dtype=torch.float32)[None])
     assert U.shape == (1, 5, 12) and torch.isfinite(U).all()
+
+    out = tmp_path / "run"  # the same checkpoint as the app's prior (its sizes read off its weights)
+    done = subprocess.run([sys.executable, "-m", "torch_proxpi", "task=go2_rear", "scheme=proxpi", "prior=rsl_rl",
+                           f"prior.checkpoint={resumed}", f"prior.deploy={tmp_path / 'deploy.yaml'}", "seeds=1",
+                           "task.episode_steps=3", "controller.K=8", "show_progress=false", f"hydra.run.dir={out}"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    record = json.loads((out / "results.json").read_text())
+    assert np.isfinite(record["progress"]).all() and str(resumed) in record["files_sha256"]
 
 
 def test_resume_without_a_checkpoint_is_named(tmp_path):
