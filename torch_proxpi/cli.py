@@ -165,6 +165,7 @@ def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool
         "controller_s": log.timing["controller"], "diagnostics_s": log.timing["diagnostics"],
         "plant_s": log.timing["plant"], "controller_steps_per_s": control_steps / max(log.timing["controller"], 1e-12),
         "device": str(device), "backend": cfg.controller.backend, "version": __version__,
+        **({"plant_info": log.plant_info} if log.plant_info else {}),
     }
 
 

@@ -84,6 +84,7 @@ class EpisodeLog:
     prior_cost: Optional[np.ndarray] = None  # [N, B] task cost S(U_p), None without a prior
     outline: Optional[np.ndarray] = None  # [B, P, 2] the robot at its collision (or final) step, for figures
     timing: dict[str, float] = field(default_factory=dict)  # seconds: controller, diagnostics, plant
+    plant_info: dict = field(default_factory=dict)  # the trace's info: a hardware loop's timing and safety events
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Everything, for the compressed diagnostics file (what is absent is left out)."""
@@ -188,4 +189,5 @@ def episode_log(env: Env, task: Task, ess: list[Tensor], diagnostics: Optional[D
         prior_cost=stacked(diagnostics.prior_cost) if diagnostics else None,
         outline=outline.cpu().numpy() if outline is not None else None,
         timing=clock,
+        plant_info=dict(trace.info),
     )

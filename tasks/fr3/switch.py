@@ -1,0 +1,140 @@
+"""``task=fr3_switch``: the FR3 target switch (paper Sec. IV-E-2, Fig. 4) through the hardware ``FR3Env``.
+
+The arm starts at rest where the ACT prior's demonstrations start (seed s: ``fr3_reach.sample_start(s)``,
+the prior's own evaluation seeds), is commanded the training target (0.5, 0, 0.336) m, and at
+``switch_time`` the commanded position switches to (0.4, 0.35, 0.336) m with the orientation unchanged
+(``ood: false``: no switch). Planning is the FR3 obstacle task's (its MuJoCo rollouts, pose cost and start
+posture nominal) without an obstacle; the plant is ``FR3Env`` over the MuJoCo twin or the real robot
+(``backend: franky``), so the same command runs in simulation and in the lab (hardware/README.md).
+"""
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+from torch import Tensor
+
+from torch_proxpi.hardware.env import FR3Env
+from torch_proxpi.hardware.franky_backend import FrankyBackend
+from torch_proxpi.hardware.limits import fr3_limits
+from torch_proxpi.hardware.twin import MujocoTwinBackend
+from torch_proxpi.hardware.workspace import Workspace
+from torch_proxpi.priors.act import fr3_reach
+from torch_proxpi.tasks.base import EpisodeTrace
+from torch_proxpi.tasks.fr3.scenario import FR3Scenario, check_commanded_pose
+from torch_proxpi.tasks.fr3.switch_progress import switch_progress, switch_step
+from torch_proxpi.tasks.fr3.task import FR3Episode, FR3ObstacleTask, PoseScene
+from torch_proxpi.tasks.metrics import FINAL_FRACTION
+from torch_proxpi.tasks.params import build_params
+
+BACKENDS = ("twin", "franky")
+
+
+@dataclass(frozen=True)
+class TwinSettings:
+    """The MuJoCo twin as a robot: ``realtime`` paces it on wall time (otherwise the robot waits for the
+    planner: deterministic); noise std on the measured joints [rad, rad/s], seeded by the episode's seed;
+    measurement ``latency`` [s]."""
+
+    realtime: bool = False
+    noise_q: float = 0.0
+    noise_dq: float = 0.0
+    latency: float = 0.0
+
+
+class FR3SwitchTask(FR3ObstacleTask):
+    name = "fr3_switch"
+
+    def __init__(self, control_dt: float = 0.02, episode_steps: int = 800, ood: bool = True,
+                 switch_time: float = 8.3, target_position: Sequence[float] = tuple(fr3_reach.TARGET_POS),
+                 switch_position: Sequence[float] = tuple(fr3_reach.SWITCH_TARGET_POS),
+                 goal_quat: Sequence[float] = tuple(fr3_reach.TARGET_QUAT), backend: str = "twin",
+                 robot_host: str | None = None, realtime_kernel: bool = True,
+                 twin: Mapping[str, Any] | TwinSettings | None = None, dynamics_factor: float = 1.0,
+                 workspace_low: Sequence[float] = Workspace.low, workspace_high: Sequence[float] = Workspace.high,
+                 plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
+                 cost: Mapping[str, Any] | None = None, controller_defaults: Mapping[str, Any] | None = None):
+        if backend not in BACKENDS:
+            raise ValueError(f"fr3_switch.backend: expected one of {list(BACKENDS)}, got {backend!r}")
+        if backend == "franky" and not robot_host:
+            raise ValueError("fr3_switch.backend=franky needs the robot's FCI address: task.robot_host=<ip> "
+                             "(e.g. 172.16.0.2; hardware/README.md)")
+        for label, position in (("target_position", target_position), ("switch_position", switch_position)):
+            try:  # the FR3 task's own check of a fixed command: reachable, above the floor, a unit quaternion
+                check_commanded_pose(FR3Scenario(goal_position=tuple(position), goal_quat=tuple(goal_quat)))
+            except ValueError as error:
+                raise ValueError(f"fr3_switch.{label}: {error}") from error
+        duration = episode_steps * control_dt
+        if ood and not 0.0 < switch_time <= (1.0 - FINAL_FRACTION) * duration:
+            raise ValueError(f"fr3_switch.switch_time: expected a time in (0, {(1.0 - FINAL_FRACTION) * duration:g}] s, "
+                             f"before the final {FINAL_FRACTION:.0%} of the {duration:g} s episode that progress "
+                             f"scores, got {switch_time}")
+        self.switch_time = float(switch_time)
+        self.target_position = np.asarray(target_position, dtype=np.float64)
+        self.switch_position = np.asarray(switch_position, dtype=np.float64)
+        self.goal_quat = np.asarray(goal_quat, dtype=np.float64)
+        self.backend = backend
+        self.robot_host = robot_host
+        self.realtime_kernel = bool(realtime_kernel)
+        self.twin = build_params(TwinSettings, twin, "fr3_switch.twin")
+        self.limits = fr3_limits(dynamics_factor=dynamics_factor)
+        self.workspace = Workspace(tuple(workspace_low), tuple(workspace_high))
+        self._start_model = fr3_reach.load_model()
+        super().__init__(control_dt, episode_steps, ood, plant=plant, planning=planning, cost=cost,
+                         controller_defaults=controller_defaults)
+
+    def problems(self, seeds: Sequence[int], ood: bool) -> list[FR3Episode]:
+        """Seed s starts where the prior's demonstrations and evaluations start; the command is the training target."""
+        episodes = []
+        for seed in seeds:
+            start = fr3_reach.sample_start(self._start_model, int(seed))
+            episodes.append(FR3Episode(model_key=None, qpos=start, ctrl=start, goal_position=self.target_position,
+                                       goal_quat=self.goal_quat))
+        return episodes
+
+    def make_env(self, seeds: Sequence[int], ood: bool | None = None) -> FR3Env:
+        """FR3Env over the configured backend, its scene the training target switching at ``switch_time``."""
+        if len(seeds) != 1:
+            raise ValueError(f"fr3_switch drives one robot: expected seeds=1, got {len(seeds)} seeds (run seeds one "
+                             f"after another: -m seed=0,1000)")
+        ood = self.ood if ood is None else bool(ood)
+        problems = self.problems(seeds, ood)
+        scene = self.make_scene(problems)
+        schedule = [(0.0, scene)]
+        if ood:
+            switched = replace(scene, goal_position=scene.goal_position.new_tensor(self.switch_position)[None])
+            schedule.append((self.switch_time, switched))
+        env = FR3Env(self._backend(int(seeds[0]), problems[0].qpos), schedule, self.control_dt,
+                     start_q=problems[0].qpos, limits=self.limits, workspace=self.workspace)
+        env.problems = problems  # what make_planning_model compiles its models from
+        return env
+
+    def render_env(self, seeds: Sequence[int], ood: bool | None = None):
+        """The simulated plant that pictures of this task's states are drawn in (never the robot);
+        its target marker at the final command."""
+        env = super().make_env(seeds, ood)
+        position = self.switch_position if (self.ood if ood is None else ood) else self.target_position
+        for data in env.datas:
+            data.mocap_pos[self._target] = position
+        return env
+
+    def progress(self, trace: EpisodeTrace, scene: PoseScene) -> Tensor:
+        """Eq. 25 against the final command (the switched target), position error relative to the switch
+        (tasks/fr3/switch_progress.py)."""
+        at = switch_step(trace.states[0, :, 0], self.switch_time if self.ood else None)
+        return switch_progress(trace.signals["ee_pos"], trace.signals["ee_quat"], scene.goal_position,
+                               scene.goal_quat, at, trace.collided)
+
+    def _backend(self, seed: int, start: np.ndarray):
+        if self.backend == "twin":
+            t = self.twin
+            # The twin's arm is already at rest at the start (a robot would first be homed there by FR3Env).
+            return MujocoTwinBackend(initial_q=start, realtime=t.realtime, noise_q=t.noise_q, noise_dq=t.noise_dq,
+                                     latency=t.latency, seed=seed)
+        if importlib.util.find_spec("franky") is None:
+            raise ValueError("fr3_switch.backend=franky needs the franky-control package: "
+                             "pip install -c constraints.txt -e '.[robot]' (hardware/README.md)")
+        return FrankyBackend(self.robot_host, realtime_kernel=self.realtime_kernel)
