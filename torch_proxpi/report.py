@@ -3,8 +3,9 @@
 Reads every valid ``results.json`` under the given folders (never a partial one: they are
 written atomically and checked on read) and writes, into ``--out`` (default: the first DIR),
 report.md listing every figure with the numbers behind it, and:
-- for runs at fixed settings: tables.md, tables.tex, trajectories_<task>_<split>.png, and the
-  common-cost ESS bars (Fig. 8) when there are OOD runs with a comparable ESS;
+- for runs at fixed settings: tables.md, tables.tex, trajectories_<task>_<split>.png, the
+  common-cost ESS bars (Fig. 8) when there are OOD runs with a comparable ESS, and for the FR3 target
+  switch switch_fr3_switch_seed<s>.png (Fig. 4) with its numbers;
 - for sweeps (runs of one task, split and scheme that differ in rho, K, T, sigma_scale, lam or alpha):
   sweep_<key>.png/.pdf per swept key, one curve per combination of the other varying settings,
   and one table with a column per varying setting.
@@ -20,6 +21,7 @@ from torch_proxpi.report_data import (Cells, Run, Superseded, by_cell, collect, 
                                       sweep_axes, sweep_rows, sweep_series, varying_settings)
 from torch_proxpi.report_names import scheme_label, task_label
 from torch_proxpi.report_renders import render_lines
+from torch_proxpi.report_switch import switch_lines
 from torch_proxpi.report_tables import progress_tables, sweep_table
 from torch_proxpi.results import RESULTS_NAME
 
@@ -84,7 +86,7 @@ def fixed_setting_report(runs: list[Run], varying: list[str], out: Path) -> list
         lines += render_lines(task, ood, cell, out)
     if any(ood for _, ood in cells):
         lines += ess_lines(cells, out)
-    return lines
+    return lines + switch_lines(runs, out)
 
 
 def main(argv: list[str] | None = None) -> int:

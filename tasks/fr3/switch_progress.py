@@ -14,12 +14,14 @@ from torch import Tensor
 from torch_proxpi.tasks.fr3.progress import pose_errors
 from torch_proxpi.tasks.metrics import clipped_min, error_reduction
 
+_TIME_TOLERANCE = 1e-5  # [s] recorded times are float32: 1e-6 s resolution at 16 s
+
 
 def switch_step(times: Tensor, switch_time: float | None) -> int:
     """The first recorded step at or after ``switch_time`` (times [N + 1] s from reset); 0 without a switch."""
     if switch_time is None:
         return 0
-    after = (times >= switch_time - 1e-9).nonzero()
+    after = (times >= switch_time - _TIME_TOLERANCE).nonzero()
     if after.numel() == 0:
         raise ValueError(f"switch_time {switch_time} s: the episode ended at {float(times[-1]):.3f} s, before the switch")
     return int(after[0, 0])
