@@ -3,9 +3,10 @@
 # and at switch_time the commanded position switches to one the prior never saw (orientation unchanged).
 # The plant is the hardware FR3Env: the MuJoCo twin by default, the real robot with
 #   task.backend=franky task.robot_host=172.16.0.2      (hardware/README.md: network, real-time kernel)
-# One robot: run with seeds=1 (the app default of 10 is refused). Seed s is the start posture fr3_reach.sample_start(s), drawn from the distribution
-# the prior's demonstrations start from (seeds 0-49 tune, 1000+ confirm), and seeds the twin's noise
-# (zero by default); on the lock-step twin the same seed repeats the same episode exactly.
+# One robot: run with seeds=1 (the app default of 10 is refused). Seed s is the start posture
+# fr3_reach.sample_start(s), drawn from the distribution the prior's demonstrations start from (seeds
+# 0-49 tune, 1000+ confirm), and seeds the twin's noise (zero by default); on the lock-step twin the
+# same seed repeats the same episode exactly.
 # ood: false keeps the training target for the whole episode (no switch).
 # progress (results.json) is eq. 25 against the switched target over the final 25% of the episode,
 # the position error relative to its value at the switch (tasks/fr3/switch_progress.py).
@@ -23,12 +24,15 @@ task:
   goal_quat: [0.0, 0.9238795325112867, 0.3826834323650898, 0.0]   # (w, x, y, z): flange down, both targets
   backend: twin            # twin | franky (the real FR3 through franky-control, the robot extra)
   robot_host: null         # franky: the FR3's FCI address
-  realtime_kernel: true    # franky: refuse to run without a PREEMPT_RT kernel (false only for franky-sim)
   twin:
     realtime: false        # true: paced on wall time, a slow planner misses deadlines as on the robot
     noise_q: 0.0           # [rad] std of the measured joint positions
     noise_dq: 0.0          # [rad/s] std of the measured joint velocities
     latency: 0.0           # [s] measurement delay, whole 1 ms cycles
+  franky:
+    realtime_kernel: true  # refuse to run without a PREEMPT_RT kernel (false only for franky-sim)
+    stiffness: null        # [Nm/rad] x7 joint impedance, critically damped; null: libfranka's example gains
+  max_stale: 0.02          # [s] without a new robot state: the robot's controller stalled, stop
   dynamics_factor: 1.0     # scales the safety layer's velocity, acceleration and jerk limits (0.3 for a first run)
   workspace_low: [-0.85, -0.85, 0.05]   # [m] box the flange must stay in (base frame): set it to your cell
   workspace_high: [0.85, 0.85, 1.25]

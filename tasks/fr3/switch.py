@@ -10,6 +10,7 @@ posture nominal) without an obstacle; the plant is ``FR3Env`` over the MuJoCo tw
 from __future__ import annotations
 
 import importlib.util
+import logging
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -31,6 +32,7 @@ from torch_proxpi.tasks.metrics import FINAL_FRACTION
 from torch_proxpi.tasks.params import build_params
 
 BACKENDS = ("twin", "franky")
+log = logging.getLogger("torch_proxpi.tasks.fr3_switch")
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,16 @@ class TwinSettings:
     latency: float = 0.0
 
 
+@dataclass(frozen=True)
+class FrankySettings:
+    """The real robot through franky: ``realtime_kernel`` refuses to run without a PREEMPT_RT kernel (false
+    only for franky-sim); ``stiffness`` [Nm/rad] of the joint impedance, critically damped (None: libfranka's
+    example gains, hardware/franky_backend.py)."""
+
+    realtime_kernel: bool = True
+    stiffness: tuple[float, ...] | None = None
+
+
 class FR3SwitchTask(FR3ObstacleTask):
     name = "fr3_switch"
 
@@ -52,8 +64,9 @@ class FR3SwitchTask(FR3ObstacleTask):
                  switch_time: float = 8.3, target_position: Sequence[float] = tuple(fr3_reach.TARGET_POS),
                  switch_position: Sequence[float] = tuple(fr3_reach.SWITCH_TARGET_POS),
                  goal_quat: Sequence[float] = tuple(fr3_reach.TARGET_QUAT), backend: str = "twin",
-                 robot_host: str | None = None, realtime_kernel: bool = True,
-                 twin: Mapping[str, Any] | TwinSettings | None = None, dynamics_factor: float = 1.0,
+                 robot_host: str | None = None, twin: Mapping[str, Any] | TwinSettings | None = None,
+                 franky: Mapping[str, Any] | FrankySettings | None = None, dynamics_factor: float = 1.0,
+                 max_stale: float = 0.02,
                  workspace_low: Sequence[float] = Workspace.low, workspace_high: Sequence[float] = Workspace.high,
                  plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
                  cost: Mapping[str, Any] | None = None, controller_defaults: Mapping[str, Any] | None = None):
@@ -78,8 +91,9 @@ class FR3SwitchTask(FR3ObstacleTask):
         self.goal_quat = np.asarray(goal_quat, dtype=np.float64)
         self.backend = backend
         self.robot_host = robot_host
-        self.realtime_kernel = bool(realtime_kernel)
         self.twin = build_params(TwinSettings, twin, "fr3_switch.twin")
+        self.franky = build_params(FrankySettings, franky, "fr3_switch.franky")
+        self.max_stale = float(max_stale)
         self.limits = fr3_limits(dynamics_factor=dynamics_factor)
         self.workspace = Workspace(tuple(workspace_low), tuple(workspace_high))
         self._start_model = fr3_reach.load_model()
@@ -108,7 +122,7 @@ class FR3SwitchTask(FR3ObstacleTask):
             switched = replace(scene, goal_position=scene.goal_position.new_tensor(self.switch_position)[None])
             schedule.append((self.switch_time, switched))
         env = FR3Env(self._backend(int(seeds[0]), problems[0].qpos), schedule, self.control_dt,
-                     start_q=problems[0].qpos, limits=self.limits, workspace=self.workspace)
+                     start_q=problems[0].qpos, limits=self.limits, workspace=self.workspace, max_stale=self.max_stale)
         env.problems = problems  # what make_planning_model compiles its models from
         return env
 
@@ -124,7 +138,12 @@ class FR3SwitchTask(FR3ObstacleTask):
     def progress(self, trace: EpisodeTrace, scene: PoseScene) -> Tensor:
         """Eq. 25 against the final command (the switched target), position error relative to the switch
         (tasks/fr3/switch_progress.py)."""
-        at = switch_step(trace.states[0, :, 0], self.switch_time if self.ood else None)
+        times = trace.states[0, :, 0]
+        switched = self.ood and float(times[-1]) >= self.switch_time - 1e-5
+        if self.ood and not switched:  # a robot slower than its clock (franky-sim): the scene never switched
+            log.warning("fr3_switch: the episode ended at %.3f s robot time, before the switch at %g s: progress "
+                        "is scored against the training target, the command in force", float(times[-1]), self.switch_time)
+        at = switch_step(times, self.switch_time if switched else None)
         return switch_progress(trace.signals["ee_pos"], trace.signals["ee_quat"], scene.goal_position,
                                scene.goal_quat, at, trace.collided)
 
@@ -137,4 +156,6 @@ class FR3SwitchTask(FR3ObstacleTask):
         if importlib.util.find_spec("franky") is None:
             raise ValueError("fr3_switch.backend=franky needs the franky-control package: "
                              "pip install -c constraints.txt -e '.[robot]' (hardware/README.md)")
-        return FrankyBackend(self.robot_host, realtime_kernel=self.realtime_kernel)
+        f = self.franky
+        gains = {} if f.stiffness is None else {"stiffness": f.stiffness, "damping": None}
+        return FrankyBackend(self.robot_host, realtime_kernel=f.realtime_kernel, **gains)
