@@ -96,8 +96,10 @@ def switch_figure(episodes: list[SwitchEpisode], out: Path) -> Path:
         ax.axvline(episode.switch_time, color="0.4", ls=":", lw=1.2, label=f"switch, t = {episode.switch_time:g} s")
         reached = reach_time(episode)
         if reached is not None:
-            ax.axvline(reached, color="k", ls="-.", lw=1, label=f"holds within {1e2 * REACHED:g} cm, t = {reached:.1f} s")
-        verdict = f"reaches the new target at {reached:.1f} s" if reached is not None else "does not reach the new target"
+            ax.axvline(reached, color="k", ls="-.", lw=1,
+                       label=f"holds within {1e2 * REACHED:g} cm, t = {reached:.1f} s")
+        verdict = (f"reaches the new target at {reached:.1f} s" if reached is not None
+                   else "does not reach the new target")
         ax.set(ylabel="flange position [m]",
                title=f"{scheme_label(episode.scheme)}: {verdict} (progress {episode.progress:.3f})")
         ax.grid(alpha=0.3)
@@ -116,7 +118,8 @@ def switch_lines(runs: list[Run], out: Path) -> list[str]:
         path = switch_figure([e for e in episodes if e.seed == seed], out)
         lines.append(f"- `{path.name}` (and .pdf): Fig. 4, flange x, y, z vs time with both targets and the switch, "
                      f"seed {seed}")
-    lines += ["", f"FR3 target switch (reached: within {1e3 * REACHED:g} mm of the new target from then to the end):", "",
+    lines += ["", f"FR3 target switch (reached: within {1e3 * REACHED:g} mm of the new target from then to the end):",
+              "",
               "| scheme | seed | progress | final to training target [mm] | final to new target [mm] | reached [s] "
               "| planning [Hz] | missed deadlines | plans over deadline |", "|---|---|---|---|---|---|---|---|---|"]
     for e in episodes:

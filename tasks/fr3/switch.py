@@ -82,7 +82,8 @@ class FR3SwitchTask(FR3ObstacleTask):
                 raise ValueError(f"fr3_switch.{label}: {error}") from error
         duration = episode_steps * control_dt
         if ood and not 0.0 < switch_time <= (1.0 - FINAL_FRACTION) * duration:
-            raise ValueError(f"fr3_switch.switch_time: expected a time in (0, {(1.0 - FINAL_FRACTION) * duration:g}] s, "
+            latest = (1.0 - FINAL_FRACTION) * duration
+            raise ValueError(f"fr3_switch.switch_time: expected a time in (0, {latest:g}] s, "
                              f"before the final {FINAL_FRACTION:.0%} of the {duration:g} s episode that progress "
                              f"scores, got {switch_time}")
         self.switch_time = float(switch_time)
@@ -142,7 +143,8 @@ class FR3SwitchTask(FR3ObstacleTask):
         switched = self.ood and float(times[-1]) >= self.switch_time - 1e-5
         if self.ood and not switched:  # a robot slower than its clock (franky-sim): the scene never switched
             log.warning("fr3_switch: the episode ended at %.3f s robot time, before the switch at %g s: progress "
-                        "is scored against the training target, the command in force", float(times[-1]), self.switch_time)
+                        "is scored against the training target, the command in force", float(times[-1]),
+                        self.switch_time)
         at = switch_step(times, self.switch_time if switched else None)
         return switch_progress(trace.signals["ee_pos"], trace.signals["ee_quat"], scene.goal_position,
                                scene.goal_quat, at, trace.collided)

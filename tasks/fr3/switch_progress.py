@@ -23,7 +23,8 @@ def switch_step(times: Tensor, switch_time: float | None) -> int:
         return 0
     after = (times >= switch_time - _TIME_TOLERANCE).nonzero()
     if after.numel() == 0:
-        raise ValueError(f"switch_time {switch_time} s: the episode ended at {float(times[-1]):.3f} s, before the switch")
+        raise ValueError(f"switch_time {switch_time} s: the episode ended at {float(times[-1]):.3f} s, "
+                         f"before the switch")
     return int(after[0, 0])
 
 
