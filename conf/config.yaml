@@ -1,10 +1,10 @@
 # python -m torch_proxpi [task=nav2d] [task.ood=true] [scheme=proxpi] [seeds=50] ...
 defaults:
+  - _self_       # first: a task config may change an app default below (fr3_switch: seeds 1)
   - prior: sac   # before task: a task config may override it with its own prior (fr3_obstacle: flow)
   - task: nav2d
   - scheme: proxpi
   - controller: mppi
-  - _self_
 
 seeds: 10        # how many episodes; they run as one batch
 seed: 0          # the first seed: a run uses seed .. seed + seeds - 1
