@@ -181,6 +181,11 @@ class Task(ABC):
     def make_env(self, seeds: Sequence[int], ood: bool | None = None) -> Env:
         """One episode per seed; ``ood`` None means the task config's own setting."""
 
+    def render_env(self, seeds: Sequence[int], ood: bool | None = None) -> Env:
+        """The simulated plant that pictures of the task's states are drawn in: ``make_env``'s, unless
+        the task's env is not a simulator (the FR3 on its robot backend)."""
+        return self.make_env(seeds, ood)
+
     @abstractmethod
     def make_planning_model(self, env: Env, backend: str, threads: int = 1) -> PlanningModel:
         """A model of ``env``'s plants (obstacles included) on one of :attr:`backends`, using ``threads`` CPU threads."""

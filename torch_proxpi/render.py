@@ -34,8 +34,7 @@ class EpisodeRenderer:
     """
 
     def __init__(self, task: Task, seed: int, ood: bool, width: int = WIDTH, height: int = HEIGHT):
-        # A task whose env is not a simulator (the FR3 on its robot backend) names the plant to draw in.
-        env = getattr(task, "render_env", task.make_env)([seed], ood)
+        env = task.render_env([seed], ood)
         env.reset()
         self.model, self.data, self.layout = env.models[0], env.datas[0], env.layout
         try:
