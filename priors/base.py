@@ -22,6 +22,8 @@ class Prior(Protocol):
     horizon, action_dim: U_p is [B, horizon, action_dim].
     source_files: every checkpoint or model file it loaded (their sha256 goes into results.json).
     log_prob (optional, Residual-MPPI needs it): (state, scene, samples [B, K, T, nu]) -> [B, K].
+    episode_info (optional): () -> a JSON-able dict of what the prior did this episode that a reader of
+    results.json must know (e.g. the locomotion policy's held non-finite outputs); it lands as ``prior_info``.
     """
 
     horizon: int
@@ -37,3 +39,9 @@ class Prior(Protocol):
 
 def has_log_prob(prior: Prior) -> bool:
     return callable(getattr(prior, "log_prob", None))
+
+
+def episode_info(prior: Prior | None) -> dict:
+    """The prior's optional ``episode_info()``, else nothing."""
+    report = getattr(prior, "episode_info", None)
+    return report() if callable(report) else {}

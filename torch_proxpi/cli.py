@@ -15,7 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from torch_proxpi import __version__
 from torch_proxpi.mppi import MPPI
-from torch_proxpi.priors.base import Prior, has_log_prob
+from torch_proxpi.priors.base import Prior, episode_info, has_log_prob
 from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
 from torch_proxpi.provenance import config_hash, file_hashes, files_unchanged, git_commit, result_config
 from torch_proxpi.results import RESULTS_NAME, read_results, write_diagnostics, write_results
@@ -126,6 +126,8 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     files = [*task.source_files, *(prior.source_files if prior is not None else ())]
     record = results_record(cfg, scheme, lam, prior is not None, log, wall, task.episode_steps, device)
     record.update(identity, files_sha256=file_hashes(files), git=git_commit(PACKAGE_DIR))
+    if prior_info := episode_info(prior):
+        record["prior_info"] = prior_info
     write_diagnostics(output_dir, log.arrays())
     write_results(output_dir, record)
     if cfg.render:

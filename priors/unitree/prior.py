@@ -131,6 +131,10 @@ class LocomotionPrior(nn.Module):
         self._last_target = target.detach()
         return target[:, None, :].expand(-1, self.horizon, -1).contiguous()
 
+    def episode_info(self) -> dict:
+        """Per problem, the control steps whose policy output was non-finite and held (results.json)."""
+        return {"nan_steps": self.nan_steps.tolist()} if self.nan_steps is not None else {}
+
     def _to_actuator(self, policy_order: Tensor) -> Tensor:
         return policy_order[:, self.actuator_to_policy]
 

@@ -7,6 +7,7 @@ import pytest
 import torch
 from torch import nn
 
+from torch_proxpi.priors.base import episode_info
 from torch_proxpi.priors.unitree import LocomotionPrior, load_onnx_mlp, locomotion_prior, projected_gravity, read_deploy
 from torch_proxpi.priors.unitree.policy_files import policy_dir
 from torch_proxpi.tasks.unitree import G1, GO2, QPOS_OFFSET, robot_model
@@ -198,6 +199,7 @@ def test_non_finite_output_holds_the_last_valid_target_and_is_counted():
     torch.testing.assert_close(second[1], first[1])
     assert not torch.equal(second[0], first[0])
     assert prior.nan_steps.tolist() == [0, 1]
+    assert episode_info(prior) == {"nan_steps": [0, 1]}  # what results.json records as prior_info
     prior.reset(1, [0])
     held = prior(broken[1:])  # NaN from the first step on: the standing targets
     torch.testing.assert_close(held[0, 0], torch.tensor(robot_model(GO2).standing_ctrl, dtype=torch.float32))
