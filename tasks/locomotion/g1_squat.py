@@ -28,7 +28,7 @@ import torch
 from torch import Tensor
 
 from torch_proxpi.tasks.base import EpisodeTrace, Scene
-from torch_proxpi.tasks.locomotion.posture import body_axis, heading
+from torch_proxpi.tasks.locomotion.posture import body_axis
 from torch_proxpi.tasks.locomotion.progress import squat_progress, stand_progress_g1
 from torch_proxpi.tasks.locomotion.task import (SENSOR_PREFIX, LocomotionProblem, LocomotionTask, StartPerturbation,
                                                 run_is_ood)
@@ -122,21 +122,15 @@ class G1SquatTask(LocomotionTask):
     def cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: SquatScene) -> Tensor:
         self.check_cost_inputs(state, predicted, actions, scene)
         physics, sensors = self.split_prediction(predicted)
-        position, quat = self.base_pose(physics)
-        qvel = self.layout.qvel(physics)
+        _, quat = self.base_pose(physics)
         w = self.weights
-        per_problem = lambda x: x[:, None, None]  # [B, ...] -> [B, 1, 1, ...] over samples and steps
         feet = torch.stack([self.sensor(sensors, s) for s in FOOT_SITES], dim=-2)  # [B, K, T, 2, 3]
         vertical = torch.tensor([0.0, 0.0, 1.0], dtype=quat.dtype, device=quat.device)
-        drift = heading(quat) - per_problem(scene.heading)
-        per_step = (w.height * (position[..., 2] - per_problem(scene.height)).square()
+        per_step = (self.steady_base_cost(physics, scene, w)
                     + w.pelvis_upright * (body_axis(quat, 2) - vertical).square().sum(-1)
                     + w.torso_upright * (self.sensor(sensors, "torso_up") - vertical).square().sum(-1)
                     + w.balance * (self.capture_point(sensors) - feet[..., :2].mean(-2)).square().sum(-1)
-                    + w.feet * (feet - per_problem(scene.feet)).square().sum((-2, -1))
-                    + w.heading * drift.square().sum(-1)
-                    + w.angular_velocity * qvel[..., 3:6].square().sum(-1)
-                    + w.joint_velocity * qvel[..., 6:].square().sum(-1))
+                    + w.feet * (feet - scene.feet[:, None, None]).square().sum((-2, -1)))
         return per_step.sum(-1)
 
     def progress(self, trace: EpisodeTrace, scene: SquatScene) -> Tensor:

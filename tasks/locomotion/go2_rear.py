@@ -35,7 +35,7 @@ import torch
 from torch import Tensor
 
 from torch_proxpi.tasks.base import EpisodeTrace, Scene
-from torch_proxpi.tasks.locomotion.posture import body_axis, commanded_nose, heading
+from torch_proxpi.tasks.locomotion.posture import body_axis, commanded_nose
 from torch_proxpi.tasks.locomotion.progress import rear_progress, stand_progress_go2
 from torch_proxpi.tasks.locomotion.task import (SENSOR_PREFIX, LocomotionProblem, LocomotionTask, StartPerturbation,
                                                 run_is_ood)
@@ -121,24 +121,17 @@ class Go2RearTask(LocomotionTask):
     def cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: RearScene) -> Tensor:
         self.check_cost_inputs(state, predicted, actions, scene)
         physics, sensors = self.split_prediction(predicted)
-        position, quat = self.base_pose(physics)
-        qvel = self.layout.qvel(physics)
+        _, quat = self.base_pose(physics)
         w = self.weights
-        per_problem = lambda x: x[:, None, None]  # [B, ...] -> [B, 1, 1, ...] over samples and steps
         nose = body_axis(quat, 0)
-        target = commanded_nose(scene.heading, scene.pitch)
-        rear = per_problem(scene.ood)
+        target = commanded_nose(scene.heading, scene.pitch)[:, None, None]
         hind = sum(self.sensor(sensors, f"foot_{f}")[..., :2] for f in HIND_FEET) / len(HIND_FEET)
         every = sum(self.sensor(sensors, f"foot_{f}")[..., :2] for f in FEET) / len(FEET)
-        support = torch.where(rear[..., None], hind, every)
-        drift = heading(quat) - per_problem(scene.heading)
-        per_step = (w.height * (position[..., 2] - per_problem(scene.height)).square()
-                    + w.nose * (nose - per_problem(target)).square().sum(-1)
+        support = torch.where(scene.ood[:, None, None, None], hind, every)
+        per_step = (self.steady_base_cost(physics, scene, w)
+                    + w.nose * (nose - target).square().sum(-1)
                     + w.roll * body_axis(quat, 1)[..., 2].square()
-                    + w.balance * (self.capture_point(sensors) - support).square().sum(-1)
-                    + w.heading * drift.square().sum(-1)
-                    + w.angular_velocity * qvel[..., 3:6].square().sum(-1)
-                    + w.joint_velocity * qvel[..., 6:].square().sum(-1))
+                    + w.balance * (self.capture_point(sensors) - support).square().sum(-1))
         return per_step.sum(-1)
 
     def progress(self, trace: EpisodeTrace, scene: RearScene) -> Tensor:

@@ -152,6 +152,17 @@ class LocomotionTask(MujocoTask):
         com, velocity = self.sensor(sensors, "com"), self.sensor(sensors, "com_vel")
         return com[..., :2] + velocity[..., :2] * torch.sqrt(com[..., 2:3].clamp_min(1e-3) / GRAVITY)
 
+    def steady_base_cost(self, physics: Tensor, scene, weights) -> Tensor:
+        """The per-step terms both postures share, [B, K, T]: base height error, heading drift, base angular and
+        joint speeds; ``scene`` has ``height`` [B] and ``heading`` [B, 2], ``weights`` those four weights."""
+        position, quat = self.base_pose(physics)
+        qvel = self.layout.qvel(physics)
+        drift = heading(quat) - scene.heading[:, None, None]
+        return (weights.height * (position[..., 2] - scene.height[:, None, None]).square()
+                + weights.heading * drift.square().sum(-1)
+                + weights.angular_velocity * qvel[..., 3:6].square().sum(-1)
+                + weights.joint_velocity * qvel[..., 6:].square().sum(-1))
+
     def check_cost_inputs(self, state: Tensor, predicted: Tensor, actions: Tensor, scene) -> None:
         check_rollout_inputs(state, actions, self.layout.size, self.action_dim)
         B, K, T, _ = actions.shape
