@@ -24,6 +24,8 @@ from torch_proxpi.tasks.mujoco_rollout import MujocoPlanningModel
 from torch_proxpi.tasks.mujoco_state import FullPhysicsState
 from torch_proxpi.tasks.planning import check_backend
 
+CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
+
 
 @dataclass(frozen=True)
 class MujocoProblem:
@@ -41,6 +43,14 @@ class PhysicsSettings:
     timestep: float
     iterations: int | None = None  # solver iterations
     ls_iterations: int | None = None  # line-search iterations
+    cone: str | None = None  # friction cone, "pyramidal" or "elliptic" (None: the model's)
+    impratio: float | None = None  # frictional-to-normal constraint impedance ratio (None: the model's)
+
+    def __post_init__(self):
+        if self.cone is not None and self.cone not in CONES:
+            raise ValueError(f"cone: expected one of {sorted(CONES)} or None, got {self.cone!r}")
+        if self.impratio is not None and not self.impratio >= 1:
+            raise ValueError(f"impratio: expected a ratio >= 1 or None, got {self.impratio}")
 
 
 class StateLayout:
@@ -110,6 +120,10 @@ class MujocoTask(Task):
                 spec.option.iterations = physics.iterations
             if physics.ls_iterations is not None:
                 spec.option.ls_iterations = physics.ls_iterations
+            if physics.cone is not None:
+                spec.option.cone = CONES[physics.cone]
+            if physics.impratio is not None:
+                spec.option.impratio = physics.impratio
             self._models[key] = spec.compile()
         return self._models[key]
 

@@ -16,6 +16,9 @@ task:
     timestep: 0.005      # x 4 per control period: reproduces the policy's standalone behaviour
   planning:
     timestep: 0.01       # x 2 per control period: ranks samples as the plant physics does, at half the cost
+    cone: pyramidal      # the plant's elliptic cone (impratio 100, against slow contact creep) costs ~3x per
+    impratio: 1.0        # planning step; over a 0.8 s horizon the creep does not show. Measured, seeds 0-2 OOD
+                         # vanilla: 0.970 (pyramidal) vs 0.931 (elliptic), 2.2x less wall time per episode
   start:
     joint_angle: 0.05    # [rad] each seed offsets every joint uniformly within +-0.05 of the standing pose
   command:

@@ -94,7 +94,8 @@ class G1SquatTask(LocomotionTask):
         self.command = build_params(SquatCommand, command, "g1_squat.command")
         self.weights = build_params(SquatCost, cost, "g1_squat.cost")
         super().__init__(control_dt, episode_steps, ood, plant or {"timestep": 0.005},
-                         planning or {"timestep": 0.01}, start, controller_defaults)
+                         planning or {"timestep": 0.01, "cone": "pyramidal", "impratio": 1.0}, start,
+                         controller_defaults)
 
     def add_sensors(self, spec: mujoco.MjSpec) -> None:
         for site in FOOT_SITES:

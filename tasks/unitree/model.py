@@ -18,12 +18,12 @@ import mujoco
 import numpy as np
 
 from torch_proxpi.tasks.menagerie import menagerie_spec
+from torch_proxpi.tasks.mujoco_task import CONES
 from torch_proxpi.tasks.unitree.robots import UnitreeRobot
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 # mjSTATE_FULLPHYSICS is (time, qpos, qvel, act, ...): qpos starts after the single time entry.
 QPOS_OFFSET = 1
-CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
 
 
 def _check_cone(cone: str) -> None:

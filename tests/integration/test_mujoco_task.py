@@ -48,9 +48,9 @@ class ToyArm(MujocoTask):
     name = "toy_arm"
     action_dim = 2
 
-    def __init__(self, planning_dt=0.01):
+    def __init__(self, planning_dt=0.01, **planning):
         super().__init__(control_dt=0.02, episode_steps=10, ood=False, plant={"timestep": 0.005},
-                         planning={"timestep": planning_dt}, controller_defaults={"lam": 1.0})
+                         planning={"timestep": planning_dt, **planning}, controller_defaults={"lam": 1.0})
 
     def build_spec(self, problem):
         spec = mujoco.MjSpec.from_string(ARM)
@@ -115,6 +115,23 @@ def test_a_coarser_planning_model_must_still_tile_the_control_period():
     assert ToyArm(planning_dt=0.01).planning.timestep == 0.01
     with pytest.raises(ValueError, match="control_dt: expected a positive multiple of the physics timestep 0.015"):
         ToyArm(planning_dt=0.015)
+
+
+def test_the_planning_model_alone_takes_its_own_contact_settings():
+    task = ToyArm(cone="pyramidal", impratio=1.0, iterations=5)
+    problem = task.problems([0], ood=False)[0]
+    plant, planning = task.compile(problem, task.plant), task.compile(problem, task.planning)
+    assert (planning.opt.cone, planning.opt.impratio, planning.opt.iterations) == (mujoco.mjtCone.mjCONE_PYRAMIDAL, 1.0, 5)
+    assert (plant.opt.cone, plant.opt.iterations) == (mujoco.mjtCone.mjCONE_PYRAMIDAL, 100)  # the model's own
+    elliptic = ToyArm(cone="elliptic")
+    assert elliptic.compile(problem, elliptic.planning).opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+
+
+@pytest.mark.parametrize("setting, message", [(dict(cone="round"), "cone: expected one of .* got 'round'"),
+                                              (dict(impratio=0.5), "impratio: expected a ratio >= 1 or None, got 0.5")])
+def test_bad_contact_settings_are_named(setting, message):
+    with pytest.raises(ValueError, match=message):
+        ToyArm(**setting)
 
 
 def test_an_obstacle_compiled_in_place_is_hit():
