@@ -95,24 +95,33 @@ class EpisodeLog:
         return {**fixed, **self.signals, **self.scene}
 
     def reset_fraction(self) -> Optional[float]:
-        """Per-seed fraction of replans where re-centring on the prior costs more (Delta J_reset > 0), seed mean.
-
-        The first replan is left out: its U^- is the initial zero nominal, not a carried one.
-        """
-        if self.prior_cost is None or len(self.prior_cost) < 2:
-            return None
-        return float(np.mean(np.mean(self.prior_cost[1:] > self.nominal_cost[1:], axis=0)))
+        return reset_fraction(self.prior_cost, self.nominal_cost)
 
     def ess_over_k_quartiles(self, common: bool = False) -> Optional[list[float]]:
-        """[q25, median, q75] over seeds of each seed's median ESS/K over its replans.
+        """common: weights from the task cost alone at the common temperature instead of the scheme's own."""
+        return ess_quartiles(self.task_ess_over_k if common else self.ess_over_k)
 
-        common: weights from the task cost alone at the common temperature instead of the scheme's own.
-        None when it was not recorded, or the scheme forms no importance weights.
-        """
-        ess = self.task_ess_over_k if common else self.ess_over_k
-        if ess is None or not np.isfinite(ess).all():
-            return None
-        return np.quantile(np.median(ess, axis=0), [0.25, 0.5, 0.75]).tolist()
+
+# The log's arrays laid out [N replans, B seeds]; every other array has the seeds first.
+REPLAN_MAJOR = ("ess_over_k", "task_ess_over_k", "nominal_cost", "prior_cost")
+
+
+def reset_fraction(prior_cost: Optional[np.ndarray], nominal_cost: Optional[np.ndarray]) -> Optional[float]:
+    """Per-seed fraction of replans where re-centring on the prior costs more (Delta J_reset > 0), seed mean.
+
+    Costs are [N, B]. The first replan is left out: its U^- is the initial nominal, not a carried one.
+    """
+    if prior_cost is None or len(prior_cost) < 2:
+        return None
+    return float(np.mean(np.mean(prior_cost[1:] > nominal_cost[1:], axis=0)))
+
+
+def ess_quartiles(ess_over_k: Optional[np.ndarray]) -> Optional[list[float]]:
+    """[q25, median, q75] over seeds of each seed's median ESS/K [N, B] over its replans; None when it was
+    not recorded, or the scheme forms no importance weights (NaN)."""
+    if ess_over_k is None or not np.isfinite(ess_over_k).all():
+        return None
+    return np.quantile(np.median(ess_over_k, axis=0), [0.25, 0.5, 0.75]).tolist()
 
 
 def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior], control_cost: TaskCost,
