@@ -3,8 +3,8 @@ import pytest
 import torch
 
 from torch_proxpi import MPPI, schemes
-from torch_proxpi.finetune import (ActionDistillation, NominalDistillation, NominalTaskCost, PriorFineTuner,
-                                   ThroughController)
+from torch_proxpi.finetune import (ActionDistillation, ControllerOutput, NominalDistillation, NominalTaskCost,
+                                   PriorFineTuner, ThroughController, WeightedSampleCost)
 from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
 from torch_proxpi.priors.tanh_gaussian_actor import TanhGaussianActor
@@ -45,10 +45,17 @@ def loss_at(stepper, loss, state, scene):
     return loss(stepper.step(state, scene), state, scene)
 
 
-def test_gradient_wrt_prior_parameters_matches_finite_differences():
-    """The total derivative of S_twin(U_next) w.r.t. the prior's weights, through the MPPI weights (float64)."""
+def make(loss_name, task):
+    return {"task_cost": lambda: NominalTaskCost(task), "sample_cost": WeightedSampleCost,
+            "distill_actions": ActionDistillation}[loss_name]()
+
+
+@pytest.mark.parametrize("loss_name", ["task_cost", "sample_cost"])
+def test_gradient_wrt_prior_parameters_matches_finite_differences(loss_name):
+    """The total derivative of each through-controller loss w.r.t. the prior's weights, through the MPPI
+    weights (float64): S_twin(U_next), and sum_k w_k S_k with MuJoCo-like constant sample costs."""
     task, prior, controller, cost, state, scene = problem()
-    loss = NominalTaskCost(task)
+    loss = make(loss_name, task)
     stepper = ThroughController(controller, prior, cost)
     parameters = used_parameters(prior)
     value = loss_at(stepper, loss, state, scene)
@@ -99,10 +106,24 @@ def test_the_task_cost_gradient_passes_through_the_controller_weights():
         tuner.step(state, scene)
 
 
-@pytest.mark.parametrize("loss_name", ["task_cost", "distill_actions"])
+def test_the_sample_cost_gradient_is_the_weighted_covariance_of_cost_and_sample():
+    """d/dU_p sum_k w_k S_k = (2 alpha / lambda) sum_k w_k S_k (V_k - U_next) for ProxPI (no twin involved)."""
+    task, prior, controller, cost, state, scene = problem()
+    plan = torch.randn(B, T, 3, dtype=torch.float64, requires_grad=True)
+    controller.reset(B, seeds=SEEDS)
+    improved, info = controller.improve(lambda v: cost(state, v.detach()), controller.nominal, plan,
+                                        controller.generators)
+    value = WeightedSampleCost()(ControllerOutput(improved[:, 0], improved, plan, info), state, scene)
+    (gradient,) = torch.autograd.grad(value, plan)
+    w, S, V = info["weights"].detach(), info["costs"], info["samples"]
+    expected = (2 * 2.0 / 0.1) * (w[..., None, None] * S[..., None, None] * (V - improved.detach()[:, None])).sum(1) / B
+    assert torch.allclose(gradient, expected, rtol=1e-8, atol=1e-10)
+
+
+@pytest.mark.parametrize("loss_name", ["task_cost", "sample_cost", "distill_actions"])
 def test_one_step_lowers_the_loss_on_a_fixed_batch(loss_name):
     task, prior, controller, cost, state, scene = problem()
-    loss = NominalTaskCost(task) if loss_name == "task_cost" else ActionDistillation()
+    loss = make(loss_name, task)
     stepper = ThroughController(controller, prior, cost)
     before = loss_at(stepper, loss, state, scene)
     (gradient_norm_sq,) = [sum(g.square().sum() for g in torch.autograd.grad(before, used_parameters(prior)))]

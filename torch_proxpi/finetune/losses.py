@@ -5,12 +5,17 @@ Through the controller (their gradient passes the MPPI weights):
   Near ProxPI's fixed point grad_U S(U_next) = 2 alpha (U_p - U_next) (eq. 17), and dU_next/dU_p =
   (2 alpha / lambda) Cov_w(V), so this pulls U_p towards the improved nominal along the directions the
   weighted samples span, plus the task's own descent direction away from the fixed point.
+- WeightedSampleCost: the expected sample cost under the controller's weights, sum_k w_k(U_p) S_k. It needs
+  no twin (the S_k are the planning model's constants, MuJoCo's included): with J_k = S_k + alpha ||V_k - U_p||^2,
+  dw_k/dU_p = (2 alpha / lambda) w_k (V_k - U_next), so its gradient is (2 alpha / lambda) Cov_w(S, V): a
+  descent step moves U_p towards the samples cheaper than the weighted mean.
 Without it (baselines; the controller's output is a constant label):
 - ActionDistillation: behaviour cloning of the executed action, ||U_p[:, 0] - u||^2.
 - NominalDistillation: the whole improved nominal as the label, ||U_p - U_next||^2 over the horizon.
 """
 from __future__ import annotations
 
+import torch
 from torch import Tensor
 
 from torch_proxpi.finetune.through_controller import ControllerOutput
@@ -34,6 +39,20 @@ class NominalTaskCost:
         return self.task.cost(state, model.rollout(state, sequence), sequence, scene).mean()
 
 
+class WeightedSampleCost:
+    """Mean over problems of sum_k w_k S_k, the weights in the graph and the task costs S_k constants.
+
+    Samples of infinite cost (invalid) carry zero weight and are left out; a problem whose every sample
+    is invalid keeps its nominal and contributes nothing.
+    """
+
+    def __call__(self, output: ControllerOutput, state: Tensor, scene: Scene) -> Tensor:
+        costs = output.info["costs"].detach()
+        finite = torch.isfinite(costs)
+        expected = (output.info["weights"] * torch.where(finite, costs, torch.zeros_like(costs))).sum(-1)
+        return torch.where(output.info["all_invalid"], torch.zeros_like(expected), expected).mean()
+
+
 class ActionDistillation:
     """Mean squared error between the prior's first action and the executed one (a constant label)."""
 
@@ -48,9 +67,10 @@ class NominalDistillation:
         return (output.prior - output.nominal.detach()).square().sum(dim=(-2, -1)).mean()
 
 
-LOSSES = {"task_cost": NominalTaskCost, "distill_actions": ActionDistillation, "distill_nominal": NominalDistillation}
+LOSSES = {"task_cost": NominalTaskCost, "sample_cost": WeightedSampleCost, "distill_actions": ActionDistillation,
+          "distill_nominal": NominalDistillation}
 #: the losses whose gradient passes through the controller's update
-THROUGH_CONTROLLER = ("task_cost",)
+THROUGH_CONTROLLER = ("task_cost", "sample_cost")
 
 
 def make_loss(name: str, task: Task):
