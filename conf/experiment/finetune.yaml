@@ -14,8 +14,9 @@ diagnostics: false
 finetune:
   # The first is the headline; the others are baselines that take the controller's output as a constant label.
   #   task_cost: S(U_next) on the torch twin, its gradient through ProxPI's weights to the prior
-  #   sample_cost: sum_k w_k S_k, the same gradient path without a twin (the sample costs are constants):
-  #                the loss of tasks planned on MuJoCo, finetune.losses=[sample_cost,distill_actions]
+  #   weighted_objective: sum_k w_k (S_k + alpha ||V_k - U_p||^2), a gradient path through the weights that
+  #                needs no twin (the S_k are constants): tasks planned on MuJoCo, e.g.
+  #                finetune.losses=[weighted_objective,distill_actions]
   #   distill_actions: ||U_p[:, 0] - executed action||^2      distill_nominal: ||U_p - U_next||^2
   losses: [task_cost, distill_actions]   # add distill_nominal for the same label without the gradient path
   episodes: 2            # online: one Adam step per replan, the run's seeds as one batch

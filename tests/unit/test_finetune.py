@@ -4,7 +4,7 @@ import torch
 
 from torch_proxpi import MPPI, schemes
 from torch_proxpi.finetune import (ActionDistillation, ControllerOutput, NominalDistillation, NominalTaskCost,
-                                   PriorFineTuner, ThroughController, WeightedSampleCost)
+                                   PriorFineTuner, ThroughController, WeightedObjective)
 from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
 from torch_proxpi.priors.tanh_gaussian_actor import TanhGaussianActor
@@ -46,11 +46,11 @@ def loss_at(stepper, loss, state, scene):
 
 
 def make(loss_name, task):
-    return {"task_cost": lambda: NominalTaskCost(task), "sample_cost": WeightedSampleCost,
+    return {"task_cost": lambda: NominalTaskCost(task), "weighted_objective": WeightedObjective,
             "distill_actions": ActionDistillation}[loss_name]()
 
 
-@pytest.mark.parametrize("loss_name", ["task_cost", "sample_cost"])
+@pytest.mark.parametrize("loss_name", ["task_cost", "weighted_objective"])
 def test_gradient_wrt_prior_parameters_matches_finite_differences(loss_name):
     """The total derivative of each through-controller loss w.r.t. the prior's weights, through the MPPI
     weights (float64): S_twin(U_next), and sum_k w_k S_k with MuJoCo-like constant sample costs."""
@@ -106,21 +106,37 @@ def test_the_task_cost_gradient_passes_through_the_controller_weights():
         tuner.step(state, scene)
 
 
-def test_the_sample_cost_gradient_is_the_weighted_covariance_of_cost_and_sample():
-    """d/dU_p sum_k w_k S_k = (2 alpha / lambda) sum_k w_k S_k (V_k - U_next) for ProxPI (no twin involved)."""
+def test_the_weighted_objective_gradient_is_a_covariance_tilt_plus_the_pull_towards_the_update():
+    """d/dU_p sum_k w_k J_k = (2 alpha / lambda) sum_k w_k J_k (V_k - U_next) - 2 alpha (U_next - U_p) for ProxPI."""
     task, prior, controller, cost, state, scene = problem()
     plan = torch.randn(B, T, 3, dtype=torch.float64, requires_grad=True)
     controller.reset(B, seeds=SEEDS)
     improved, info = controller.improve(lambda v: cost(state, v.detach()), controller.nominal, plan,
                                         controller.generators)
-    value = WeightedSampleCost()(ControllerOutput(improved[:, 0], improved, plan, info), state, scene)
+    value = WeightedObjective()(ControllerOutput(improved[:, 0], improved, plan, info), state, scene)
     (gradient,) = torch.autograd.grad(value, plan)
-    w, S, V = info["weights"].detach(), info["costs"], info["samples"]
-    expected = (2 * 2.0 / 0.1) * (w[..., None, None] * S[..., None, None] * (V - improved.detach()[:, None])).sum(1) / B
+    alpha, lam = 2.0, 0.1
+    w, J, V, U = info["weights"].detach(), info["objective"].detach(), info["samples"], improved.detach()
+    tilt = (2 * alpha / lam) * (w[..., None, None] * J[..., None, None] * (V - U[:, None])).sum(1)
+    expected = (tilt - 2 * alpha * (U - plan.detach())) / B
     assert torch.allclose(gradient, expected, rtol=1e-8, atol=1e-10)
 
 
-@pytest.mark.parametrize("loss_name", ["task_cost", "sample_cost", "distill_actions"])
+def test_the_weighted_objective_is_bounded_below_as_the_prior_runs_off():
+    """A prior far from every sample pays for its distance (the proximal term), so the loss has a minimum."""
+    task, prior, controller, cost, state, scene = problem()
+    controller.reset(B, seeds=SEEDS)
+    base = torch.zeros(B, T, 3, dtype=torch.float64)
+    values = []
+    for scale in (1.0, 10.0, 100.0):
+        improved, info = controller.improve(lambda v: cost(state, v.detach()), controller.nominal,
+                                            base + scale, controller.generators)
+        values.append(float(WeightedObjective()(ControllerOutput(improved[:, 0], improved, base + scale, info),
+                                                state, scene)))
+    assert values[0] < values[1] < values[2]  # the prior's distance is paid for, not rewarded
+
+
+@pytest.mark.parametrize("loss_name", ["task_cost", "weighted_objective", "distill_actions"])
 def test_one_step_lowers_the_loss_on_a_fixed_batch(loss_name):
     task, prior, controller, cost, state, scene = problem()
     loss = make(loss_name, task)

@@ -5,10 +5,13 @@ Through the controller (their gradient passes the MPPI weights):
   Near ProxPI's fixed point grad_U S(U_next) = 2 alpha (U_p - U_next) (eq. 17), and dU_next/dU_p =
   (2 alpha / lambda) Cov_w(V), so this pulls U_p towards the improved nominal along the directions the
   weighted samples span, plus the task's own descent direction away from the fixed point.
-- WeightedSampleCost: the expected sample cost under the controller's weights, sum_k w_k(U_p) S_k. It needs
-  no twin (the S_k are the planning model's constants, MuJoCo's included): with J_k = S_k + alpha ||V_k - U_p||^2,
-  dw_k/dU_p = (2 alpha / lambda) w_k (V_k - U_next), so its gradient is (2 alpha / lambda) Cov_w(S, V): a
-  descent step moves U_p towards the samples cheaper than the weighted mean.
+- WeightedObjective: the scheme's own objective averaged under its weights, sum_k w_k J_k with
+  J_k = S_k + alpha ||V_k - U_p||^2. It needs no twin (the S_k are the planning model's constants, MuJoCo's
+  included); dw_k/dU_p = (2 alpha / lambda) w_k (V_k - U_next), so its gradient is
+  (2 alpha / lambda) Cov_w(J, V) - 2 alpha (U_next - U_p): the nominal distillation's pull towards U_next
+  plus a tilt towards the samples cheaper than the weighted mean. The proximal term bounds it below; the
+  weighted task cost alone (without it) decreases without end as U_p runs off along the cheapest sample's
+  direction, which wrecked the FR3 flow prior in two episodes (measured).
 Without it (baselines; the controller's output is a constant label):
 - ActionDistillation: behaviour cloning of the executed action, ||U_p[:, 0] - u||^2.
 - NominalDistillation: the whole improved nominal as the label, ||U_p - U_next||^2 over the horizon.
@@ -39,17 +42,17 @@ class NominalTaskCost:
         return self.task.cost(state, model.rollout(state, sequence), sequence, scene).mean()
 
 
-class WeightedSampleCost:
-    """Mean over problems of sum_k w_k S_k, the weights in the graph and the task costs S_k constants.
+class WeightedObjective:
+    """Mean over problems of sum_k w_k J_k, the weights and the proximal term in the graph, the S_k constants.
 
     Samples of infinite cost (invalid) carry zero weight and are left out; a problem whose every sample
     is invalid keeps its nominal and contributes nothing.
     """
 
     def __call__(self, output: ControllerOutput, state: Tensor, scene: Scene) -> Tensor:
-        costs = output.info["costs"].detach()
-        finite = torch.isfinite(costs)
-        expected = (output.info["weights"] * torch.where(finite, costs, torch.zeros_like(costs))).sum(-1)
+        objective = output.info["objective"]
+        finite = torch.isfinite(objective.detach())
+        expected = (output.info["weights"] * torch.where(finite, objective, torch.zeros_like(objective))).sum(-1)
         return torch.where(output.info["all_invalid"], torch.zeros_like(expected), expected).mean()
 
 
@@ -67,10 +70,10 @@ class NominalDistillation:
         return (output.prior - output.nominal.detach()).square().sum(dim=(-2, -1)).mean()
 
 
-LOSSES = {"task_cost": NominalTaskCost, "sample_cost": WeightedSampleCost, "distill_actions": ActionDistillation,
+LOSSES = {"task_cost": NominalTaskCost, "weighted_objective": WeightedObjective, "distill_actions": ActionDistillation,
           "distill_nominal": NominalDistillation}
 #: the losses whose gradient passes through the controller's update
-THROUGH_CONTROLLER = ("task_cost", "sample_cost")
+THROUGH_CONTROLLER = ("task_cost", "weighted_objective")
 
 
 def make_loss(name: str, task: Task):
