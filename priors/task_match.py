@@ -4,17 +4,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-
-def flatten(parameters: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """{"robot": {"mass": 65}} -> {"robot.mass": 65}."""
-    flat: dict[str, Any] = {}
-    for key, value in parameters.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            flat.update(flatten(value, f"{name}."))
-        else:
-            flat[name] = value
-    return flat
+from torch_proxpi.provenance import flatten
 
 
 def differing_keys(trained: Mapping[str, Any], task: Mapping[str, Any]) -> list[str]:

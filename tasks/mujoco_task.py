@@ -47,10 +47,28 @@ class PhysicsSettings:
     impratio: float | None = None  # frictional-to-normal constraint impedance ratio (None: the model's)
 
     def __post_init__(self):
-        if self.cone is not None and self.cone not in CONES:
-            raise ValueError(f"cone: expected one of {sorted(CONES)} or None, got {self.cone!r}")
+        if self.cone is not None:
+            check_cone(self.cone)
         if self.impratio is not None and not self.impratio >= 1:
             raise ValueError(f"impratio: expected a ratio >= 1 or None, got {self.impratio}")
+
+    def apply(self, spec: mujoco.MjSpec) -> mujoco.MjSpec:
+        """Set these options on ``spec`` (those left None keep the model's); returns it."""
+        spec.option.timestep = self.timestep
+        if self.iterations is not None:
+            spec.option.iterations = self.iterations
+        if self.ls_iterations is not None:
+            spec.option.ls_iterations = self.ls_iterations
+        if self.cone is not None:
+            spec.option.cone = CONES[self.cone]
+        if self.impratio is not None:
+            spec.option.impratio = self.impratio
+        return spec
+
+
+def check_cone(cone: str) -> None:
+    if cone not in CONES:
+        raise ValueError(f"cone: expected one of {sorted(CONES)}, got {cone!r}")
 
 
 class StateLayout:
@@ -114,17 +132,7 @@ class MujocoTask(Task):
         """The model of ``problem`` with ``physics``; equal model keys share one compiled model."""
         key = (problem.model_key, physics)
         if key not in self._models:
-            spec = self.build_spec(problem)
-            spec.option.timestep = physics.timestep
-            if physics.iterations is not None:
-                spec.option.iterations = physics.iterations
-            if physics.ls_iterations is not None:
-                spec.option.ls_iterations = physics.ls_iterations
-            if physics.cone is not None:
-                spec.option.cone = CONES[physics.cone]
-            if physics.impratio is not None:
-                spec.option.impratio = physics.impratio
-            self._models[key] = spec.compile()
+            self._models[key] = physics.apply(self.build_spec(problem)).compile()
         return self._models[key]
 
     def make_env(self, seeds: Sequence[int], ood: bool | None = None) -> MujocoBatchEnv:

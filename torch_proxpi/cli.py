@@ -19,7 +19,7 @@ from torch_proxpi.priors.base import Prior, episode_info, has_log_prob
 from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
 from torch_proxpi.provenance import config_hash, file_hashes, files_unchanged, git_commit, result_config
 from torch_proxpi.results import RESULTS_NAME, read_results, write_diagnostics, write_results
-from torch_proxpi.runner import Diagnostics, EpisodeLog, TaskCost, run_episodes
+from torch_proxpi.runner import Diagnostics, EpisodeLog, TaskCost, episode_statistics, run_episodes, throughput
 from torch_proxpi.schemes import Scheme
 from torch_proxpi.tasks.base import Task, temperature_for
 
@@ -124,11 +124,12 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
         env.close()
 
     files = [*task.source_files, *(prior.source_files if prior is not None else ())]
-    record = results_record(cfg, scheme, lam, prior is not None, log, wall, task.episode_steps, device)
+    arrays = log.arrays()
+    record = results_record(cfg, scheme, lam, prior is not None, log, arrays, wall, task.episode_steps, device)
     record.update(identity, files_sha256=file_hashes(files), git=git_commit(PACKAGE_DIR))
     if prior_info := episode_info(prior):
         record["prior_info"] = prior_info
-    write_diagnostics(output_dir, log.arrays())
+    write_diagnostics(output_dir, arrays)
     write_results(output_dir, record)
     if cfg.render:
         write_video_of_first_seed(task, cfg, log, output_dir)
@@ -148,24 +149,18 @@ def write_video_of_first_seed(task: Task, cfg: DictConfig, log: EpisodeLog, outp
         print(f"render: {path}")
 
 
-def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool, log: EpisodeLog, wall: float,
-                   steps: int, device: torch.device) -> dict:
+def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool, log: EpisodeLog,
+                   arrays: dict[str, np.ndarray], wall: float, steps: int, device: torch.device) -> dict:
     """The results.json record of DESIGN.md section 3, plus seed, backend, ESS quartiles and timing."""
     choices = HydraConfig.get().runtime.choices
-    own_ess = log.ess_over_k_quartiles()
-    control_steps = cfg.seeds * steps
     return {
         "task": choices.task, "ood": bool(cfg.task.ood), "scheme": choices.scheme,
         "prior": choices.prior if uses_prior else None, "seeds": cfg.seeds, "seed": cfg.seed,
         "K": cfg.controller.K, "T": cfg.controller.T, "sigma_scale": cfg.controller.sigma_scale,
         "lam": lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
-        "progress": log.progress.tolist(), "progress_mean": float(np.mean(log.progress)),
-        "progress_std": float(np.std(log.progress)), "collisions": int(log.collided.sum()),
-        "ess_over_k_median": own_ess[1] if own_ess else None, "ess_over_k_quartiles": own_ess,
-        "task_ess_over_k_quartiles": log.ess_over_k_quartiles(common=True), "reset_fraction": log.reset_fraction(),
-        "wall_s": wall, "control_steps_per_s": control_steps / wall,
-        "controller_s": log.timing["controller"], "diagnostics_s": log.timing["diagnostics"],
-        "plant_s": log.timing["plant"], "controller_steps_per_s": control_steps / max(log.timing["controller"], 1e-12),
+        **episode_statistics(arrays),
+        "wall_s": wall, "controller_s": log.timing["controller"], "diagnostics_s": log.timing["diagnostics"],
+        "plant_s": log.timing["plant"], **throughput(cfg.seeds * steps, wall, log.timing["controller"]),
         "device": str(device), "backend": cfg.controller.backend, "version": __version__,
         **({"plant_info": log.plant_info} if log.plant_info else {}),
     }

@@ -4,8 +4,8 @@
 
 A machine too small for every seed at once runs them as blocks (``seed=0 seeds=5``, ``seed=5 seeds=5``,
 one after another or on several machines); pooling writes into OUT the ``results.json`` and
-``diagnostics.npz`` that one run of all the seeds writes (seeds run independently: each has its own
-noise stream and plant), so the report shows one cell of all of them and a resumed run of that
+``diagnostics.npz`` that one run of all the seeds writes (each seed has its own noise stream and plant, so
+a seed's episode is the same in any batch up to floating-point effects of the batch size), so the report shows one cell of all of them and a resumed run of that
 configuration skips it. The blocks must agree on everything but their seeds (config and loaded
 files) and tile one range of seeds without gaps or overlaps; the record names its blocks under
 ``pooled_from``. Report OUT, not OUT beside its blocks (they would show as older runs of that cell).
@@ -16,13 +16,12 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from torch_proxpi.provenance import config_hash
+from torch_proxpi.provenance import config_hash, flatten
 from torch_proxpi.results import DIAGNOSTICS_NAME, RESULTS_NAME, read_results, write_diagnostics, write_results
-from torch_proxpi.runner import REPLAN_MAJOR, ess_quartiles, reset_fraction
+from torch_proxpi.runner import REPLAN_MAJOR, episode_statistics, throughput
 
 SEED_KEYS = ("seed", "seeds")  # what blocks of one configuration differ in
 SUMMED = ("wall_s", "controller_s", "diagnostics_s", "plant_s")
@@ -43,14 +42,6 @@ def load_block(folder: Path) -> tuple[dict, dict[str, np.ndarray]]:
         return record, {key: diagnostics[key] for key in diagnostics.files}
 
 
-def differing_keys(a: Any, b: Any, prefix: str = "") -> list[str]:
-    """Dotted paths where two nested configs differ."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        return [path for key in sorted(set(a) | set(b), key=str)
-                for path in differing_keys(a.get(key), b.get(key), f"{prefix}{key}.")]
-    return [] if a == b else [prefix.rstrip(".")]
-
-
 def check_blocks(folders: Sequence[Path], records: Sequence[dict]) -> None:
     """One configuration, one set of loaded files, seeds tiling one range in the order given."""
     def without_seeds(config: dict) -> dict:
@@ -58,7 +49,8 @@ def check_blocks(folders: Sequence[Path], records: Sequence[dict]) -> None:
 
     first = records[0]
     for folder, record in zip(folders[1:], records[1:]):
-        differ = differing_keys(without_seeds(first["config"]), without_seeds(record["config"]))
+        a, b = flatten(without_seeds(first["config"])), flatten(without_seeds(record["config"]))
+        differ = [key for key in sorted(set(a) | set(b)) if a.get(key) != b.get(key)]
         if differ:
             raise ValueError(f"{folder}: expected the configuration of {folders[0]} but for the seeds, "
                              f"differs in {differ}")
@@ -102,24 +94,15 @@ def pool_prior_info(records: Sequence[dict]) -> dict | None:
 
 def pooled_record(folders: Sequence[Path], records: Sequence[dict], arrays: dict[str, np.ndarray]) -> dict:
     first = records[0]
-    record = dict(first)
     seeds = sum(r["seeds"] for r in records)
-    progress = [p for r in records for p in r["progress"]]
-    own = ess_quartiles(arrays.get("ess_over_k"))
     config = {**first["config"], "seeds": seeds}
-    record.update(
-        seeds=seeds, progress=progress, progress_mean=float(np.mean(progress)), progress_std=float(np.std(progress)),
-        collisions=sum(r["collisions"] for r in records), ess_over_k_median=own[1] if own else None,
-        ess_over_k_quartiles=own, task_ess_over_k_quartiles=ess_quartiles(arrays.get("task_ess_over_k")),
-        reset_fraction=reset_fraction(arrays.get("prior_cost"), arrays.get("nominal_cost")),
-        config=config, config_sha256=config_hash(config),
-        pooled_from=[{"folder": str(f), "seed": r["seed"], "seeds": r["seeds"], "config_sha256": r["config_sha256"],
-                      "git": r.get("git")} for f, r in zip(folders, records)],
-        **{key: sum(r[key] for r in records) for key in SUMMED if key in first})
-    control_steps = arrays["ess_over_k"].shape[0] * seeds
-    record["control_steps_per_s"] = control_steps / record["wall_s"]
-    if "controller_s" in record:
-        record["controller_steps_per_s"] = control_steps / max(record["controller_s"], 1e-12)
+    timing = {key: sum(r[key] for r in records) for key in SUMMED}
+    record = {**first, **episode_statistics(arrays), **timing,
+              **throughput(arrays["ess_over_k"].shape[0] * seeds, timing["wall_s"], timing["controller_s"]),
+              "seeds": seeds, "config": config, "config_sha256": config_hash(config),
+              "pooled_from": [{"folder": str(f), "seed": r["seed"], "seeds": r["seeds"],
+                               "config_sha256": r["config_sha256"], "git": r.get("git")}
+                              for f, r in zip(folders, records)]}
     if (info := pool_prior_info(records)) is not None:
         record["prior_info"] = info
     return record

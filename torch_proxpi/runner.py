@@ -116,6 +116,24 @@ def reset_fraction(prior_cost: Optional[np.ndarray], nominal_cost: Optional[np.n
     return float(np.mean(np.mean(prior_cost[1:] > nominal_cost[1:], axis=0)))
 
 
+def episode_statistics(arrays: dict[str, np.ndarray]) -> dict:
+    """The results record's statistics of a batch of episodes, from its log's arrays (EpisodeLog.arrays(),
+    or the diagnostics file that holds them)."""
+    progress = arrays["progress"]
+    own = ess_quartiles(arrays.get("ess_over_k"))
+    return {"progress": progress.tolist(), "progress_mean": float(np.mean(progress)),
+            "progress_std": float(np.std(progress)), "collisions": int(arrays["collided"].sum()),
+            "ess_over_k_median": own[1] if own else None, "ess_over_k_quartiles": own,
+            "task_ess_over_k_quartiles": ess_quartiles(arrays.get("task_ess_over_k")),
+            "reset_fraction": reset_fraction(arrays.get("prior_cost"), arrays.get("nominal_cost"))}
+
+
+def throughput(control_steps: int, wall_s: float, controller_s: float) -> dict:
+    """Control periods per second of wall time and of controller time alone."""
+    return {"control_steps_per_s": control_steps / wall_s,
+            "controller_steps_per_s": control_steps / max(controller_s, 1e-12)}
+
+
 def ess_quartiles(ess_over_k: Optional[np.ndarray]) -> Optional[list[float]]:
     """[q25, median, q75] over seeds of each seed's median ESS/K [N, B] over its replans; None when it was
     not recorded, or the scheme forms no importance weights (NaN)."""

@@ -18,17 +18,12 @@ import mujoco
 import numpy as np
 
 from torch_proxpi.tasks.menagerie import menagerie_spec
-from torch_proxpi.tasks.mujoco_task import CONES
+from torch_proxpi.tasks.mujoco_task import CONES, PhysicsSettings, check_cone
 from torch_proxpi.tasks.unitree.robots import UnitreeRobot
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 # mjSTATE_FULLPHYSICS is (time, qpos, qvel, act, ...): qpos starts after the single time entry.
 QPOS_OFFSET = 1
-
-
-def _check_cone(cone: str) -> None:
-    if cone not in CONES:
-        raise ValueError(f"cone: expected one of {sorted(CONES)}, got {cone!r}")
 
 
 @dataclass(frozen=True)
@@ -54,9 +49,12 @@ class RobotPhysics:
             raise ValueError(f"timestep: expected a positive number of seconds, got {self.timestep}")
         if self.substeps < 1:
             raise ValueError(f"substeps: expected a positive number of physics steps, got {self.substeps}")
-        _check_cone(self.cone)
-        if not self.impratio >= 1:
-            raise ValueError(f"impratio: expected a ratio >= 1, got {self.impratio}")
+        _ = self.options  # its construction checks the cone and impratio
+
+    @property
+    def options(self) -> PhysicsSettings:
+        """The MjOption settings of one physics step (everything but the substeps)."""
+        return PhysicsSettings(self.timestep, self.iterations, self.ls_iterations, self.cone, self.impratio)
 
     @property
     def control_dt(self) -> float:
@@ -118,7 +116,7 @@ def robot_spec(robot: UnitreeRobot, cone: str = "elliptic", impratio: float = 10
     The timestep and solver iterations are left to the caller (:func:`apply_physics`, or the generic
     MuJoCo task's own compile step).
     """
-    _check_cone(cone)
+    check_cone(cone)
     spec = menagerie_spec(robot.menagerie_name, "scene")
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = CONES[cone]
@@ -140,14 +138,7 @@ def robot_spec(robot: UnitreeRobot, cone: str = "elliptic", impratio: float = 10
 
 def apply_physics(spec: mujoco.MjSpec, physics: RobotPhysics) -> mujoco.MjSpec:
     """Set ``physics``'s timestep, solver iterations and contact settings on ``spec``; returns it."""
-    spec.option.timestep = physics.timestep
-    spec.option.cone = CONES[physics.cone]
-    spec.option.impratio = physics.impratio
-    if physics.iterations is not None:
-        spec.option.iterations = physics.iterations
-    if physics.ls_iterations is not None:
-        spec.option.ls_iterations = physics.ls_iterations
-    return spec
+    return physics.options.apply(spec)
 
 
 def _make_position_pd(actuator: mujoco.MjsActuator, kp: float, kd: float) -> None:
