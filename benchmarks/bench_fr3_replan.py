@@ -19,9 +19,9 @@ import numpy as np
 import torch
 
 from torch_proxpi import MPPI, schemes
+from torch_proxpi.app.runner import TaskCost
 from torch_proxpi.priors.flow_matching.prior import load_flow_prior
 from torch_proxpi.priors.flow_matching.task_config import fr3_task
-from torch_proxpi.runner import TaskCost
 
 
 def median_seconds(fn, repeats: int) -> float:

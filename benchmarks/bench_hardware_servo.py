@@ -16,12 +16,12 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from torch_proxpi.contract.task import Scene
 from torch_proxpi.hardware.backend import FR3_HOME
 from torch_proxpi.hardware.env import FR3Env
 from torch_proxpi.hardware.limits import fr3_limits
 from torch_proxpi.hardware.safety import SafetyFilter
 from torch_proxpi.hardware.twin import MujocoTwinBackend
-from torch_proxpi.tasks.base import Scene
 
 HOME = np.array(FR3_HOME)
 

@@ -20,8 +20,8 @@ from hydra import compose, initialize_config_module
 from hydra.utils import instantiate
 
 from torch_proxpi import MPPI, schemes
+from torch_proxpi.app.runner import TaskCost
 from torch_proxpi.priors.unitree import load_unitree_prior
-from torch_proxpi.runner import TaskCost
 
 
 def median_times(fn, repeats: int) -> tuple[float, float]:

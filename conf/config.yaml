@@ -18,7 +18,7 @@ resume: true     # skip a run whose valid results.json is already in its output 
 hydra:
   callbacks:
     writable_output:
-      _target_: torch_proxpi.hydra_callbacks.WritableOutput
+      _target_: torch_proxpi.app.hydra_callbacks.WritableOutput
   run:
     dir: outputs/${hydra:runtime.choices.task}/ood=${task.ood}/${hydra:runtime.choices.scheme}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

@@ -20,12 +20,12 @@ import numpy as np
 import torch
 from torch import Tensor
 
+from torch_proxpi.contract.task import Env, EpisodeTrace, Scene
 from torch_proxpi.hardware.backend import RobotBackend, RobotStopped
 from torch_proxpi.hardware.limits import JointLimits, fr3_limits
 from torch_proxpi.hardware.servo import ServoLoop
 from torch_proxpi.hardware.timing import timing_summary
 from torch_proxpi.hardware.workspace import FLANGE_SITE, FR3Kinematics, Workspace
-from torch_proxpi.tasks.base import Env, EpisodeTrace, Scene
 
 log = logging.getLogger("torch_proxpi.hardware")
 

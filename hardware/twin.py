@@ -18,7 +18,7 @@ from torch_proxpi.hardware.safety import SafeTarget, require_safe
 
 def fr3_scene_model(timestep: float = SERVO_DT) -> mujoco.MjModel:
     """Menagerie's FR3 scene (arm and floor) with the physics step set to ``timestep``."""
-    from torch_proxpi.tasks.menagerie import menagerie_spec
+    from torch_proxpi.menagerie import menagerie_spec
 
     model = menagerie_spec("franka_fr3", "scene").compile()
     model.opt.timestep = timestep

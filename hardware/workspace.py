@@ -18,7 +18,7 @@ class FR3Kinematics:
     """Forward kinematics of Menagerie's FR3 arm (no scene) at one site."""
 
     def __init__(self, site: str = FLANGE_SITE):
-        from torch_proxpi.tasks.menagerie import menagerie_spec
+        from torch_proxpi.menagerie import menagerie_spec
 
         self.model = menagerie_spec("franka_fr3", "fr3").compile()
         self.data = mujoco.MjData(self.model)

@@ -16,8 +16,8 @@ from typing import Any
 
 import torch
 
+from torch_proxpi.contract.parameters import check_task_match
 from torch_proxpi.priors.tanh_gaussian_actor import TanhGaussianActor
-from torch_proxpi.priors.task_match import check_task_match
 
 CHECKPOINT_FORMAT = "torch_proxpi.tanh_gaussian_actor.v1"
 CHECKPOINT_DIR = Path(__file__).resolve().parent / "checkpoints"

@@ -13,9 +13,9 @@ import torch
 from hydra.utils import instantiate, to_absolute_path
 from omegaconf import DictConfig
 
+from torch_proxpi.contract.task import Task
 from torch_proxpi.priors.prior_only import evaluate_both_worlds
 from torch_proxpi.priors.sac_prior import load_sac_prior
-from torch_proxpi.tasks.base import Task
 
 
 @hydra.main(version_base=None, config_path="pkg://torch_proxpi.conf", config_name="evaluate_prior")

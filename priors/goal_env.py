@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from torch_proxpi.tasks.base import Env, Task
+from torch_proxpi.contract.task import Env, Task
 
 # Distance between the seed streams of two training seeds: more episodes than any run has.
 SEED_STRIDE = 1_000_000

@@ -12,7 +12,7 @@ from typing import Callable, Protocol
 import torch
 from torch import Tensor, nn
 
-from torch_proxpi.tasks.base import Dynamics, Scene
+from torch_proxpi.contract.task import Dynamics, Scene
 
 
 class StochasticPolicy(Protocol):

@@ -7,8 +7,8 @@ from typing import Sequence
 import torch
 from torch import Tensor
 
-from torch_proxpi.priors.base import Prior
-from torch_proxpi.tasks.base import Task
+from torch_proxpi.contract.prior import Prior
+from torch_proxpi.contract.task import Task
 
 
 @dataclass(frozen=True)

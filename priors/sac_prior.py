@@ -3,9 +3,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from torch_proxpi.contract.task import Task
 from torch_proxpi.priors.checkpoint import load_actor, sac_checkpoint_path
 from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
-from torch_proxpi.tasks.base import Task
 
 
 def load_sac_prior(task: Task, horizon: int, checkpoint: str | None = None,

@@ -21,13 +21,13 @@ from omegaconf import DictConfig, OmegaConf
 from stable_baselines3 import SAC
 from stable_baselines3.common.monitor import Monitor
 
+from torch_proxpi.contract.task import Task
 from torch_proxpi.priors.checkpoint import CHECKPOINT_DIR, save_actor
 from torch_proxpi.priors.goal_env import GoalReachingGymEnv, GoalReward
 from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
 from torch_proxpi.priors.prior_only import evaluate_both_worlds
 from torch_proxpi.priors.sb3_export import actor_from_sb3
 from torch_proxpi.priors.tanh_gaussian_actor import TanhGaussianActor
-from torch_proxpi.tasks.base import Task
 
 log = logging.getLogger(__name__)
 

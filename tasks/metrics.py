@@ -11,7 +11,7 @@ import math
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.shapes import check_shape
+from torch_proxpi.validation import check_shape
 
 FINAL_FRACTION = 0.25  # the score is averaged over the final 25% of the episode
 SUCCESS_PROGRESS = 0.9  # progress at or above this counts as a success

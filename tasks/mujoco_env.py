@@ -8,9 +8,9 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import EpisodeTrace, Env, Scene
+from torch_proxpi.contract.task import Env, EpisodeTrace, Scene
 from torch_proxpi.tasks.mujoco_state import StateLayout
-from torch_proxpi.tasks.shapes import check_shape
+from torch_proxpi.validation import check_shape
 
 OBSTACLE_PREFIX = "obstacle"  # geoms named so are obstacles; geoms on non-world bodies are the robot
 

@@ -9,8 +9,8 @@ import numpy as np
 import torch
 from torch import Tensor
 
+from torch_proxpi.contract.planning import check_rollout_inputs
 from torch_proxpi.tasks.mujoco_state import StateLayout, full_physics_size
-from torch_proxpi.tasks.planning import check_rollout_inputs
 
 
 class MujocoPlanningModel:

@@ -18,11 +18,11 @@ import mujoco
 import numpy as np
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Env, PlanningModel, Scene, Task
+from torch_proxpi.contract.planning import check_backend
+from torch_proxpi.contract.task import Env, PlanningModel, Scene, Task
 from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, substeps_per_control
 from torch_proxpi.tasks.mujoco_rollout import MujocoPlanningModel
 from torch_proxpi.tasks.mujoco_state import FullPhysicsState
-from torch_proxpi.tasks.planning import check_backend
 
 CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
 

@@ -5,6 +5,7 @@ import dataclasses
 import json
 from abc import abstractmethod
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 import mujoco
@@ -12,12 +13,25 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import EpisodeTrace, Env, PlanarScene, PlanningModel, Task
+from torch_proxpi.contract.planning import TwinPlanningModel, check_backend, check_rollout_inputs
+from torch_proxpi.contract.task import Env, EpisodeTrace, PlanningModel, Scene, Task
 from torch_proxpi.tasks.metrics import progress
 from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, substeps_per_control
 from torch_proxpi.tasks.mujoco_state import PositionVelocityState
-from torch_proxpi.tasks.planning import TwinPlanningModel, check_backend, check_rollout_inputs
-from torch_proxpi.tasks.shapes import check_shape
+from torch_proxpi.validation import check_shape
+
+
+@dataclass(frozen=True)
+class PlanarScene(Scene):
+    """nav2d / reach2d: a 2-D goal and circular obstacles in the plane.
+
+    goal:      [B, 2] target position in the world (nav2d) or task space (reach2d).
+    obstacles: [B, M, 3] circles (x, y, radius); M = 0 in distribution.
+    """
+
+    goal: Tensor
+    obstacles: Tensor
+
 
 TRACKED_SITE = "tracked"  # the point whose planar position is compared with the goal
 

@@ -1,3 +1,3 @@
-from torch_proxpi.cli import main
+from torch_proxpi.app.cli import main
 
 main()

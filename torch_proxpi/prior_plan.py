@@ -6,6 +6,9 @@ from typing import Callable, Optional
 
 from torch import Tensor
 
+from torch_proxpi.contract.prior import Prior
+from torch_proxpi.contract.task import Scene
+
 
 @dataclass(frozen=True)
 class PriorPlan:
@@ -18,3 +21,11 @@ class PriorPlan:
 
     actions: Tensor
     log_prob: Optional[Callable[[Tensor], Tensor]] = None
+
+
+def plan_of(prior: Prior, state: Tensor, scene: Scene, with_log_prob: bool) -> PriorPlan:
+    """The prior's plan from the current state; with its likelihood when the scheme needs one."""
+    actions = prior(state, scene)
+    if not with_log_prob:
+        return PriorPlan(actions)
+    return PriorPlan(actions, lambda samples: prior.log_prob(state, scene, samples))

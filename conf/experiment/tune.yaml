@@ -18,7 +18,7 @@ hydra:
   mode: MULTIRUN
   callbacks:
     heldout:
-      _target_: torch_proxpi.heldout.HeldOutConfirmation
+      _target_: torch_proxpi.app.heldout.HeldOutConfirmation
       seed: 1000   # the first held-out seed: it runs as many seeds as the study tuned on
   sweep:
     dir: outputs/tune

@@ -4,7 +4,7 @@
 # The plant is the hardware FR3Env: the MuJoCo twin by default, the real robot with
 #   task.backend=franky task.robot_host=172.16.0.2      (hardware/README.md: network, real-time kernel)
 # One robot per run (seeds: 1 below; more are refused: run seeds as a multirun over seed=). Seed s is the start posture
-# fr3_reach.sample_start(s), drawn from the distribution the prior's demonstrations start from (seeds
+# target_reach.sample_start(s), drawn from the distribution the prior's demonstrations start from (seeds
 # 0-49 tune, 1000+ confirm), and seeds the twin's noise (zero by default); on the lock-step twin the
 # same seed repeats the same episode exactly.
 # ood: false keeps the training target for the whole episode (no switch).

@@ -19,9 +19,9 @@ import datasets
 import mujoco
 import numpy as np
 
-from torch_proxpi.priors.act import fr3_reach
 from torch_proxpi.priors.act.ik import ResolvedRateDemonstrator, solve_ik
 from torch_proxpi.priors.act.lerobot_api import LeRobotDataset
+from torch_proxpi.tasks.fr3 import target_reach
 
 REPO_ID = "torch_proxpi/fr3_act_reach"
 FIRST_DEMO_SEED = 100_000
@@ -30,32 +30,32 @@ STATE_KEY, ENV_STATE_KEY, ACTION_KEY = "observation.state", "observation.environ
 
 
 def _joint_names(suffix: str) -> list[str]:
-    return [f"fr3_joint{j + 1}.{suffix}" for j in range(fr3_reach.NUM_JOINTS)]
+    return [f"fr3_joint{j + 1}.{suffix}" for j in range(target_reach.NUM_JOINTS)]
 
 
 FEATURES = {
-    STATE_KEY: {"dtype": "float32", "shape": (fr3_reach.NUM_JOINTS,), "names": _joint_names("pos")},
-    ENV_STATE_KEY: {"dtype": "float32", "shape": (fr3_reach.NUM_JOINTS,), "names": _joint_names("vel")},
-    ACTION_KEY: {"dtype": "float32", "shape": (fr3_reach.NUM_JOINTS,), "names": _joint_names("target")},
+    STATE_KEY: {"dtype": "float32", "shape": (target_reach.NUM_JOINTS,), "names": _joint_names("pos")},
+    ENV_STATE_KEY: {"dtype": "float32", "shape": (target_reach.NUM_JOINTS,), "names": _joint_names("vel")},
+    ACTION_KEY: {"dtype": "float32", "shape": (target_reach.NUM_JOINTS,), "names": _joint_names("target")},
 }
 
 
 def rest_posture(model: mujoco.MjModel) -> np.ndarray:
     """The goal configuration the demonstrations settle in: IK of the training target from home."""
-    return solve_ik(model, fr3_reach.home_qpos(model), fr3_reach.site_id(model),
-                    fr3_reach.TARGET_POS, fr3_reach.TARGET_QUAT)
+    return solve_ik(model, target_reach.home_qpos(model), target_reach.site_id(model),
+                    target_reach.TARGET_POS, target_reach.TARGET_QUAT)
 
 
 def demonstration(model: mujoco.MjModel, data: mujoco.MjData, demonstrator: ResolvedRateDemonstrator, seed: int,
                   steps: int) -> dict[str, np.ndarray]:
     """One episode from seed's random start: {key: [steps, 7] float32} for the three features."""
-    q0 = fr3_reach.sample_start(model, seed, data)
+    q0 = target_reach.sample_start(model, seed, data)
     mujoco.mj_resetData(model, data)
     data.qpos[:] = q0
     mujoco.mj_forward(model, data)
     demonstrator.reset(q0)
-    substeps = fr3_reach.substeps(model)
-    frames = {key: np.empty((steps, fr3_reach.NUM_JOINTS), dtype=np.float32) for key in FEATURES}
+    substeps = target_reach.substeps(model)
+    frames = {key: np.empty((steps, target_reach.NUM_JOINTS), dtype=np.float32) for key in FEATURES}
     for t in range(steps):
         frames[STATE_KEY][t] = data.qpos
         frames[ENV_STATE_KEY][t] = data.qvel
@@ -72,14 +72,14 @@ def record(root: Path, episodes: int, duration: float, first_seed: int = FIRST_D
         raise ValueError(f"episodes={episodes}, duration={duration}: expected at least one episode of positive length")
     if root.exists():
         raise FileExistsError(f"{root} exists; the dataset is written once: remove it or choose another --root")
-    model = fr3_reach.load_model()
+    model = target_reach.load_model()
     data = mujoco.MjData(model)
-    demonstrator = ResolvedRateDemonstrator(model, fr3_reach.site_id(model), fr3_reach.TARGET_POS,
-                                            fr3_reach.TARGET_QUAT, rest_posture(model), fr3_reach.CONTROL_DT)
-    fps = round(1.0 / fr3_reach.CONTROL_DT)
+    demonstrator = ResolvedRateDemonstrator(model, target_reach.site_id(model), target_reach.TARGET_POS,
+                                            target_reach.TARGET_QUAT, rest_posture(model), target_reach.CONTROL_DT)
+    fps = round(1.0 / target_reach.CONTROL_DT)
     dataset = LeRobotDataset.create(REPO_ID, fps=fps, features=FEATURES, root=root, robot_type="fr3",
                                     use_videos=False)
-    steps = round(duration / fr3_reach.CONTROL_DT)
+    steps = round(duration / target_reach.CONTROL_DT)
     for episode in range(episodes):
         frames = demonstration(model, data, demonstrator, first_seed + episode, steps)
         for t in range(steps):

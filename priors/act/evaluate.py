@@ -17,11 +17,11 @@ import mujoco
 import numpy as np
 import torch
 
-from torch_proxpi.priors.act import fr3_reach
+from torch_proxpi.contract.task import Scene
 from torch_proxpi.priors.act.prior import ACT_CHECKPOINT, ActPrior, checkpoint_files, load_policy
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.tasks.fr3 import target_reach
 
-COMMANDED = {"training": fr3_reach.TARGET_POS, "switch": fr3_reach.SWITCH_TARGET_POS}
+COMMANDED = {"training": target_reach.TARGET_POS, "switch": target_reach.SWITCH_TARGET_POS}
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,7 @@ def commanded_scene(position: np.ndarray, batch_size: int) -> CommandedPose:
     """The commanded pose: ``position`` with the training orientation, for every problem."""
     dtype = torch.get_default_dtype()
     return CommandedPose(goal_pos=torch.as_tensor(position, dtype=dtype).expand(batch_size, 3),
-                         goal_quat=torch.as_tensor(fr3_reach.TARGET_QUAT, dtype=dtype).expand(batch_size, 4))
+                         goal_quat=torch.as_tensor(target_reach.TARGET_QUAT, dtype=dtype).expand(batch_size, 4))
 
 
 @torch.no_grad()
@@ -49,13 +49,13 @@ def run_prior_alone(prior: ActPrior, seeds: Sequence[int], duration: float, scen
 
     Errors are against the training target; the state fed to the prior is MuJoCo's full-physics state.
     """
-    model = fr3_reach.load_model()
+    model = target_reach.load_model()
     datas = [mujoco.MjData(model) for _ in seeds]
-    site, substeps = fr3_reach.site_id(model), fr3_reach.substeps(model)
+    site, substeps = target_reach.site_id(model), target_reach.substeps(model)
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state = np.zeros((len(seeds), mujoco.mj_stateSize(model, spec)))
     for data, seed in zip(datas, seeds):
-        data.qpos[:] = fr3_reach.sample_start(model, seed, data)
+        data.qpos[:] = target_reach.sample_start(model, seed, data)
         data.qvel[:] = 0.0
         mujoco.mj_forward(model, data)
     prior.reset(len(seeds), list(seeds))
@@ -63,13 +63,13 @@ def run_prior_alone(prior: ActPrior, seeds: Sequence[int], duration: float, scen
 
     def measure() -> None:
         record["ee_pos"].append(np.stack([d.site_xpos[site].copy() for d in datas]))
-        errors = np.array([fr3_reach.pose_error(d, site) for d in datas])
+        errors = np.array([target_reach.pose_error(d, site) for d in datas])
         record["pos_error"].append(errors[:, 0])
         record["rot_error"].append(errors[:, 1])
         record["contact"].append(np.array([d.ncon > 0 for d in datas]))
 
     measure()
-    for _ in range(round(duration / fr3_reach.CONTROL_DT)):
+    for _ in range(round(duration / target_reach.CONTROL_DT)):
         for b, data in enumerate(datas):
             mujoco.mj_getState(model, data, state[b], spec)
         targets = prior(torch.from_numpy(state).to(torch.get_default_dtype()), scene)[:, 0].double().numpy()

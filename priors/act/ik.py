@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from torch_proxpi.priors.act.fr3_reach import orientation_error, site_pose
+from torch_proxpi.tasks.fr3.target_reach import orientation_error, site_pose
 
 # FR3 joint velocity limits (rad/s, Franka's published FR3 limits); the demonstrations use half of them.
 FR3_MAX_JOINT_VELOCITY = np.array([2.62, 2.62, 2.62, 2.62, 5.26, 4.18, 5.26])

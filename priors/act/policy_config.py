@@ -12,8 +12,8 @@ same reason (one demonstrator, 45 k frames; the held-out episodes show no overfi
 from __future__ import annotations
 
 from torch_proxpi.priors.act.demos import ACTION_KEY, ENV_STATE_KEY, STATE_KEY
-from torch_proxpi.priors.act.fr3_reach import NUM_JOINTS
 from torch_proxpi.priors.act.lerobot_api import ACTConfig, FeatureType, NormalizationMode, PolicyFeature
+from torch_proxpi.tasks.fr3.target_reach import NUM_JOINTS
 
 CHUNK_SIZE = 40  # the paper's 40-step joint-position chunk
 

@@ -21,12 +21,12 @@ from typing import Sequence
 
 from torch import Tensor, nn
 
+from torch_proxpi.contract.task import Scene, Task
 from torch_proxpi.priors.act.demos import ACTION_KEY, ENV_STATE_KEY, STATE_KEY
-from torch_proxpi.priors.act.fr3_reach import NUM_JOINTS
 from torch_proxpi.priors.act.lerobot_api import ACTPolicy, NormalizationMode
 from torch_proxpi.priors.act.train import CHECKPOINT_FORMAT, TRAINING_RECORD
 from torch_proxpi.priors.checkpoint import CHECKPOINT_DIR
-from torch_proxpi.tasks.base import Scene, Task
+from torch_proxpi.tasks.fr3.target_reach import NUM_JOINTS
 
 ACT_CHECKPOINT = CHECKPOINT_DIR / "fr3_act"
 TRAINING_COMMAND = ("python -m torch_proxpi.priors.act.demos --root outputs/act/fr3_reach_demos && "

@@ -21,10 +21,10 @@ import datasets
 import torch
 from torch import Tensor
 
-from torch_proxpi.priors.act import fr3_reach
 from torch_proxpi.priors.act.demos import ACTION_KEY, ENV_STATE_KEY, REPO_ID, STATE_KEY
 from torch_proxpi.priors.act.lerobot_api import ACTPolicy, LeRobotDataset
 from torch_proxpi.priors.act.policy_config import CHUNK_SIZE, make_act_config
+from torch_proxpi.tasks.fr3 import target_reach
 
 CHECKPOINT_FORMAT = "torch_proxpi.act_prior.v1"
 TRAINING_RECORD = "training.json"
@@ -88,8 +88,8 @@ def train(dataset_root: Path, out: Path, steps: int, batch_size: int = 64, lr: f
                                 f"python -m torch_proxpi.priors.act.demos --root {dataset_root}")
     torch.manual_seed(seed)
     dataset = LeRobotDataset(REPO_ID, root=dataset_root)
-    if round(1.0 / dataset.fps, 9) != fr3_reach.CONTROL_DT:
-        raise ValueError(f"{dataset_root}: recorded at {dataset.fps} fps, expected {1 / fr3_reach.CONTROL_DT:g}")
+    if round(1.0 / dataset.fps, 9) != target_reach.CONTROL_DT:
+        raise ValueError(f"{dataset_root}: recorded at {dataset.fps} fps, expected {1 / target_reach.CONTROL_DT:g}")
     train_set, val_set, held_out = _split(chunked_tensors(dataset, CHUNK_SIZE), validation_fraction)
     policy = ACTPolicy(make_act_config(), dataset_stats=dataset.meta.stats)
     optimizer = torch.optim.AdamW(policy.parameters(), lr=lr, weight_decay=1e-4)
@@ -115,9 +115,9 @@ def train(dataset_root: Path, out: Path, steps: int, batch_size: int = 64, lr: f
         "format": CHECKPOINT_FORMAT,
         "command": command,
         "scenario": {
-            "robot": f"{fr3_reach.ROBOT}/{fr3_reach.ENTRY}", "ee_site": fr3_reach.EE_SITE,
-            "target_pos": fr3_reach.TARGET_POS.tolist(), "target_quat_wxyz": fr3_reach.TARGET_QUAT.tolist(),
-            "control_dt": fr3_reach.CONTROL_DT, "chunk_size": CHUNK_SIZE,
+            "robot": f"{target_reach.ROBOT}/{target_reach.ENTRY}", "ee_site": target_reach.EE_SITE,
+            "target_pos": target_reach.TARGET_POS.tolist(), "target_quat_wxyz": target_reach.TARGET_QUAT.tolist(),
+            "control_dt": target_reach.CONTROL_DT, "chunk_size": CHUNK_SIZE,
             "observation": {STATE_KEY: "joint positions q [7]", ENV_STATE_KEY: "joint velocities dq [7]"},
             "action": "joint-position targets of the position actuators [7]",
         },

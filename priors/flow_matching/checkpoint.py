@@ -15,8 +15,8 @@ from typing import Any
 
 import torch
 
+from torch_proxpi.contract.parameters import check_task_match
 from torch_proxpi.priors.flow_matching.model import PlanFlow
-from torch_proxpi.priors.task_match import check_task_match
 
 CHECKPOINT_FORMAT = "torch_proxpi.fr3_plan_flow.v1"
 CHECKPOINT_DIR = Path(__file__).resolve().parent.parent / "checkpoints"

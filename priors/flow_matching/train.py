@@ -16,12 +16,11 @@ from pathlib import Path
 import torch
 from torch import Tensor
 
+from torch_proxpi.contract.parameters import check_task_match
 from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, TRAINING_COMMAND, save_flow
 from torch_proxpi.priors.flow_matching.model import PlanFlow
 from torch_proxpi.priors.flow_matching.prior import plan_condition
 from torch_proxpi.priors.flow_matching.task_config import fr3_task
-from torch_proxpi.priors.task_match import check_task_match
-
 
 DEMO_ARRAYS = ("q", "dq", "targets", "goal_position", "goal_quat", "length", "seeds")
 

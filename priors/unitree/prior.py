@@ -28,8 +28,8 @@ from torch_proxpi.priors.unitree.deploy import DeployConfig, read_deploy
 from torch_proxpi.priors.unitree.observation import ObservationBuilder
 from torch_proxpi.priors.unitree.onnx_policy import load_onnx_mlp
 from torch_proxpi.priors.unitree.policy_files import policy_dir
-from torch_proxpi.tasks.shapes import check_shape
 from torch_proxpi.tasks.unitree import PLANT_PHYSICS, QPOS_OFFSET, RobotModel, UnitreeRobot, robot_model
+from torch_proxpi.validation import check_shape
 
 
 def policy_to_actuator(deploy: DeployConfig, robot: RobotModel) -> np.ndarray:

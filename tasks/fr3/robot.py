@@ -4,7 +4,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from torch_proxpi.tasks.menagerie import menagerie_spec
+from torch_proxpi.menagerie import menagerie_spec
 
 MENAGERIE_NAME = "franka_fr3"
 JOINTS = tuple(f"fr3_joint{i}" for i in range(1, 8))

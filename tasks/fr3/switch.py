@@ -1,6 +1,6 @@
 """``task=fr3_switch``: the FR3 target switch (paper Sec. IV-E-2, Fig. 4) through the hardware ``FR3Env``.
 
-The arm starts at rest where the ACT prior's demonstrations start (seed s: ``fr3_reach.sample_start(s)``,
+The arm starts at rest where the ACT prior's demonstrations start (seed s: ``target_reach.sample_start(s)``,
 the prior's own evaluation seeds), is commanded the training target (0.5, 0, 0.336) m, and at
 ``switch_time`` the commanded position switches to (0.4, 0.35, 0.336) m with the orientation unchanged
 (``ood: false``: no switch). Planning is the FR3 obstacle task's (its MuJoCo rollouts, pose cost and start
@@ -9,69 +9,44 @@ posture nominal) without an obstacle; the plant is ``FR3Env`` over the MuJoCo tw
 """
 from __future__ import annotations
 
-import importlib.util
 import logging
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 from torch import Tensor
 
+from torch_proxpi.contract.task import EpisodeTrace
 from torch_proxpi.hardware.env import FR3Env
-from torch_proxpi.hardware.franky_backend import FrankyBackend
 from torch_proxpi.hardware.limits import fr3_limits
-from torch_proxpi.hardware.twin import MujocoTwinBackend
+from torch_proxpi.hardware.robots import ROBOTS, FrankySettings, TwinSettings, open_robot
 from torch_proxpi.hardware.workspace import Workspace
-from torch_proxpi.priors.act import fr3_reach
-from torch_proxpi.tasks.base import EpisodeTrace
+from torch_proxpi.tasks.fr3 import target_reach
 from torch_proxpi.tasks.fr3.scenario import FR3Scenario, check_commanded_pose
 from torch_proxpi.tasks.fr3.switch_progress import switch_progress, switch_step
 from torch_proxpi.tasks.fr3.task import FR3Episode, FR3ObstacleTask, PoseScene
 from torch_proxpi.tasks.metrics import FINAL_FRACTION
 from torch_proxpi.tasks.params import build_params
 
-BACKENDS = ("twin", "franky")
 log = logging.getLogger("torch_proxpi.tasks.fr3_switch")
-
-
-@dataclass(frozen=True)
-class TwinSettings:
-    """The MuJoCo twin as a robot: ``realtime`` paces it on wall time (otherwise the robot waits for the
-    planner: deterministic); noise std on the measured joints [rad, rad/s], seeded by the episode's seed;
-    measurement ``latency`` [s]."""
-
-    realtime: bool = False
-    noise_q: float = 0.0
-    noise_dq: float = 0.0
-    latency: float = 0.0
-
-
-@dataclass(frozen=True)
-class FrankySettings:
-    """The real robot through franky: ``realtime_kernel`` refuses to run without a PREEMPT_RT kernel (false
-    only for franky-sim); ``stiffness`` [Nm/rad] of the joint impedance, critically damped (None: libfranka's
-    example gains, hardware/franky_backend.py)."""
-
-    realtime_kernel: bool = True
-    stiffness: tuple[float, ...] | None = None
 
 
 class FR3SwitchTask(FR3ObstacleTask):
     name = "fr3_switch"
 
     def __init__(self, control_dt: float = 0.02, episode_steps: int = 800, ood: bool = True,
-                 switch_time: float = 8.3, target_position: Sequence[float] = tuple(fr3_reach.TARGET_POS),
-                 switch_position: Sequence[float] = tuple(fr3_reach.SWITCH_TARGET_POS),
-                 goal_quat: Sequence[float] = tuple(fr3_reach.TARGET_QUAT), backend: str = "twin",
+                 switch_time: float = 8.3, target_position: Sequence[float] = tuple(target_reach.TARGET_POS),
+                 switch_position: Sequence[float] = tuple(target_reach.SWITCH_TARGET_POS),
+                 goal_quat: Sequence[float] = tuple(target_reach.TARGET_QUAT), backend: str = "twin",
                  robot_host: str | None = None, twin: Mapping[str, Any] | TwinSettings | None = None,
                  franky: Mapping[str, Any] | FrankySettings | None = None, dynamics_factor: float = 1.0,
                  max_stale: float = 0.02,
                  workspace_low: Sequence[float] = Workspace.low, workspace_high: Sequence[float] = Workspace.high,
                  plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
                  cost: Mapping[str, Any] | None = None, controller_defaults: Mapping[str, Any] | None = None):
-        if backend not in BACKENDS:
-            raise ValueError(f"fr3_switch.backend: expected one of {list(BACKENDS)}, got {backend!r}")
+        if backend not in ROBOTS:
+            raise ValueError(f"fr3_switch.backend: expected one of {list(ROBOTS)}, got {backend!r}")
         if backend == "franky" and not robot_host:
             raise ValueError("fr3_switch.backend=franky needs the robot's FCI address: task.robot_host=<ip> "
                              "(e.g. 172.16.0.2; hardware/README.md)")
@@ -97,7 +72,7 @@ class FR3SwitchTask(FR3ObstacleTask):
         self.max_stale = float(max_stale)
         self.limits = fr3_limits(dynamics_factor=dynamics_factor)
         self.workspace = Workspace(tuple(workspace_low), tuple(workspace_high))
-        self._start_model = fr3_reach.load_model()
+        self._start_model = target_reach.load_model()
         super().__init__(control_dt, episode_steps, ood, plant=plant, planning=planning, cost=cost,
                          controller_defaults=controller_defaults)
 
@@ -105,7 +80,7 @@ class FR3SwitchTask(FR3ObstacleTask):
         """Seed s starts where the prior's demonstrations and evaluations start; the command is the training target."""
         episodes = []
         for seed in seeds:
-            start = fr3_reach.sample_start(self._start_model, int(seed))
+            start = target_reach.sample_start(self._start_model, int(seed))
             episodes.append(FR3Episode(model_key=None, qpos=start, ctrl=start, goal_position=self.target_position,
                                        goal_quat=self.goal_quat))
         return episodes
@@ -122,7 +97,8 @@ class FR3SwitchTask(FR3ObstacleTask):
         if ood:
             switched = replace(scene, goal_position=scene.goal_position.new_tensor(self.switch_position)[None])
             schedule.append((self.switch_time, switched))
-        env = FR3Env(self._backend(int(seeds[0]), problems[0].qpos), schedule, self.control_dt,
+        robot = open_robot(self.backend, int(seeds[0]), problems[0].qpos, self.twin, self.franky, self.robot_host)
+        env = FR3Env(robot, schedule, self.control_dt,
                      start_q=problems[0].qpos, limits=self.limits, workspace=self.workspace, max_stale=self.max_stale)
         env.problems = problems  # what make_planning_model compiles its models from
         return env
@@ -148,16 +124,3 @@ class FR3SwitchTask(FR3ObstacleTask):
         at = switch_step(times, self.switch_time if switched else None)
         return switch_progress(trace.signals["ee_pos"], trace.signals["ee_quat"], scene.goal_position,
                                scene.goal_quat, at, trace.collided)
-
-    def _backend(self, seed: int, start: np.ndarray):
-        if self.backend == "twin":
-            t = self.twin
-            # The twin's arm is already at rest at the start (a robot would first be homed there by FR3Env).
-            return MujocoTwinBackend(initial_q=start, realtime=t.realtime, noise_q=t.noise_q, noise_dq=t.noise_dq,
-                                     latency=t.latency, seed=seed)
-        if importlib.util.find_spec("franky") is None:
-            raise ValueError("fr3_switch.backend=franky needs the franky-control package: "
-                             "pip install -c constraints.txt -e '.[robot]' (hardware/README.md)")
-        f = self.franky
-        gains = {} if f.stiffness is None else {"stiffness": f.stiffness, "damping": None}
-        return FrankyBackend(self.robot_host, realtime_kernel=f.realtime_kernel, **gains)

@@ -16,7 +16,9 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import EpisodeTrace, Scene
+from torch_proxpi.contract.planning import check_rollout_inputs
+from torch_proxpi.contract.task import EpisodeTrace, Scene
+from torch_proxpi.menagerie import menagerie_dir
 from torch_proxpi.tasks.fr3.cost import FR3CostWeights, obstacle_cost, pose_cost
 from torch_proxpi.tasks.fr3.kinematics import fr3_chain
 from torch_proxpi.tasks.fr3.progress import fr3_progress
@@ -24,11 +26,9 @@ from torch_proxpi.tasks.fr3.reach import ReachProfile
 from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, MENAGERIE_NAME
 from torch_proxpi.tasks.fr3.scenario import FR3Problem, FR3Scenario, ProblemSampler
 from torch_proxpi.tasks.fr3.scene import TARGET, compose_scene
-from torch_proxpi.tasks.menagerie import menagerie_dir
 from torch_proxpi.tasks.mujoco_task import MujocoProblem, MujocoTask
 from torch_proxpi.tasks.params import build_params
-from torch_proxpi.tasks.planning import check_rollout_inputs
-from torch_proxpi.tasks.shapes import check_shape
+from torch_proxpi.validation import check_shape
 
 ACTION_DIM = 7
 
@@ -115,7 +115,7 @@ class FR3ObstacleTask(MujocoTask):
         return {"ee_pos": data.site_xpos[self._site].copy(), "ee_quat": quat}
 
     def render_view(self, env) -> dict[str, Any]:
-        """The camera of torch_proxpi.render: Menagerie's scene view, a little further out."""
+        """The camera of torch_proxpi.app.render: Menagerie's scene view, a little further out."""
         return {"azimuth": 150.0, "elevation": -20.0, "distance": 1.8, "lookat": np.array([0.35, 0.0, 0.4])}
 
     # ------------------------------------------------------------------ control

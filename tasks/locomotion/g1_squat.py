@@ -27,7 +27,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import EpisodeTrace, Scene
+from torch_proxpi.contract.task import EpisodeTrace, Scene
 from torch_proxpi.tasks.locomotion.posture import body_axis
 from torch_proxpi.tasks.locomotion.progress import squat_progress, stand_progress_g1
 from torch_proxpi.tasks.locomotion.task import (SENSOR_PREFIX, LocomotionProblem, LocomotionTask, StartPerturbation,

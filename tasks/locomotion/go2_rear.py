@@ -34,7 +34,7 @@ import mujoco
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import EpisodeTrace, Scene
+from torch_proxpi.contract.task import EpisodeTrace, Scene
 from torch_proxpi.tasks.locomotion.posture import body_axis, commanded_nose
 from torch_proxpi.tasks.locomotion.progress import rear_progress, stand_progress_go2
 from torch_proxpi.tasks.locomotion.task import (SENSOR_PREFIX, LocomotionProblem, LocomotionTask, StartPerturbation,

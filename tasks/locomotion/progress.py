@@ -17,7 +17,7 @@ from torch import Tensor
 
 from torch_proxpi.tasks.locomotion.posture import angle_between, body_axis, commanded_nose, uprightness
 from torch_proxpi.tasks.metrics import clipped_min, final_window_mean
-from torch_proxpi.tasks.shapes import check_shape
+from torch_proxpi.validation import check_shape
 
 
 def pitch_progress(quat: Tensor, heading_xy: Tensor, pitch: Tensor, span: float) -> Tensor:

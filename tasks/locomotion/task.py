@@ -20,13 +20,13 @@ import numpy as np
 import torch
 from torch import Tensor
 
+from torch_proxpi.contract.planning import check_rollout_inputs
+from torch_proxpi.menagerie import menagerie_dir
 from torch_proxpi.tasks.locomotion.posture import heading
-from torch_proxpi.tasks.menagerie import menagerie_dir
 from torch_proxpi.tasks.mujoco_task import MujocoProblem, MujocoTask
 from torch_proxpi.tasks.params import build_params
-from torch_proxpi.tasks.planning import check_rollout_inputs
-from torch_proxpi.tasks.shapes import check_shape
 from torch_proxpi.tasks.unitree import PLANT_PHYSICS, UnitreeRobot, robot_model, robot_spec
+from torch_proxpi.validation import check_shape
 
 SENSOR_PREFIX = "task_"
 GRAVITY = 9.81

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.geometry import clearance_penalty, rectangle_point_signed_distance, smooth_norm
+from torch_proxpi.tasks.planar_task import PlanarScene
 
 
 @dataclass(frozen=True)

@@ -9,14 +9,13 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.outlines import footprint_outline
-from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.nav2d.cost import Nav2DCostWeights, nav2d_cost, obstacle_cost
 from torch_proxpi.tasks.nav2d.dynamics import ACTION_DIM, STATE_DIM, Nav2DDynamics
 from torch_proxpi.tasks.nav2d.robot import Nav2DRobot, nav2d_mjcf
 from torch_proxpi.tasks.nav2d.scenario import Nav2DProblem, Nav2DScenario, sample_problem
+from torch_proxpi.tasks.outlines import footprint_outline
 from torch_proxpi.tasks.params import build_params
-from torch_proxpi.tasks.planar_task import PlanarMujocoTask
+from torch_proxpi.tasks.planar_task import PlanarMujocoTask, PlanarScene
 
 OBS_DIM = 5  # goal offset in the body frame (2), body-frame velocity (2), yaw rate (1)
 

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.geometry import clearance_penalty, segment_point_distance
+from torch_proxpi.tasks.planar_task import PlanarScene
 from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_coordinates
 
 

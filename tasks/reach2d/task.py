@@ -9,10 +9,9 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.outlines import arm_outline
-from torch_proxpi.tasks.base import PlanarScene
+from torch_proxpi.tasks.outlines import arm_outline
 from torch_proxpi.tasks.params import build_params
-from torch_proxpi.tasks.planar_task import PlanarMujocoTask
+from torch_proxpi.tasks.planar_task import PlanarMujocoTask, PlanarScene
 from torch_proxpi.tasks.reach2d.cost import Reach2DCostWeights, reach2d_cost, residual_cost
 from torch_proxpi.tasks.reach2d.dynamics import ACTION_DIM, STATE_DIM, Reach2DDynamics
 from torch_proxpi.tasks.reach2d.robot import Reach2DRobot, joint_points, reach2d_mjcf

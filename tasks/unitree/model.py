@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from torch_proxpi.tasks.menagerie import menagerie_spec
+from torch_proxpi.menagerie import menagerie_spec
 from torch_proxpi.tasks.mujoco_task import CONES, PhysicsSettings, check_cone
 from torch_proxpi.tasks.unitree.robots import UnitreeRobot
 

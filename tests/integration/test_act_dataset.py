@@ -9,11 +9,12 @@ pytest.importorskip("mujoco_menagerie")
 import mujoco  # noqa: E402
 import torch  # noqa: E402
 
-from torch_proxpi.priors.act import demos, fr3_reach  # noqa: E402
+from torch_proxpi.priors.act import demos  # noqa: E402
 from torch_proxpi.priors.act.ik import ResolvedRateDemonstrator  # noqa: E402
 from torch_proxpi.priors.act.lerobot_api import LeRobotDataset  # noqa: E402
 from torch_proxpi.priors.act.prior import ActPrior, load_policy  # noqa: E402
 from torch_proxpi.priors.act.train import CHECKPOINT_FORMAT, TRAINING_RECORD, chunked_tensors, train  # noqa: E402
+from torch_proxpi.tasks.fr3 import target_reach  # noqa: E402
 
 pytestmark = pytest.mark.integration
 
@@ -26,13 +27,13 @@ def dataset_root(tmp_path_factory):
 
 
 def test_the_demonstrator_reaches_the_training_pose():
-    model = fr3_reach.load_model()
+    model = target_reach.load_model()
     data = mujoco.MjData(model)
-    site = fr3_reach.site_id(model)
-    demonstrator = ResolvedRateDemonstrator(model, site, fr3_reach.TARGET_POS, fr3_reach.TARGET_QUAT,
-                                            demos.rest_posture(model), fr3_reach.CONTROL_DT)
+    site = target_reach.site_id(model)
+    demonstrator = ResolvedRateDemonstrator(model, site, target_reach.TARGET_POS, target_reach.TARGET_QUAT,
+                                            demos.rest_posture(model), target_reach.CONTROL_DT)
     frames = demos.demonstration(model, data, demonstrator, seed=demos.FIRST_DEMO_SEED, steps=200)
-    position_error, rotation_error = fr3_reach.pose_error(data, site)
+    position_error, rotation_error = target_reach.pose_error(data, site)
     assert position_error < 1e-3 and rotation_error < 1e-3
     assert np.abs(frames[demos.ENV_STATE_KEY][0]).max() == 0.0  # every episode starts at rest
 
@@ -45,7 +46,7 @@ def test_the_dataset_is_local_and_holds_the_three_features(dataset_root):
 
 
 def test_vectorised_chunks_equal_lerobots_delta_timestamps(dataset_root):
-    chunk, fps = 40, round(1 / fr3_reach.CONTROL_DT)
+    chunk, fps = 40, round(1 / target_reach.CONTROL_DT)
     dataset = LeRobotDataset(demos.REPO_ID, root=dataset_root,
                              delta_timestamps={demos.ACTION_KEY: [k / fps for k in range(chunk)]})
     tensors = chunked_tensors(dataset, chunk)

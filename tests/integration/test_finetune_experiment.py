@@ -35,7 +35,11 @@ def test_one_run_records_prior_alone_progress_before_and_after_beside_the_scheme
     assert all(len(ft["history"][loss]["loss"]) == 4 for loss in ft["losses"])
     assert all(g is not None and g > 0 for g in ft["history"]["task_cost"]["grad_norm"])
     assert record["scheme"] == "proxpi" and record["progress"] == ft["after"]["task_cost"]["tune"]["proxpi"]["ood"]["progress"]
+    report = subprocess.run([sys.executable, "-m", "torch_proxpi.report", str(out)], capture_output=True, text=True,
+                            timeout=300)
+    assert report.returncode == 0, report.stderr
     assert (out / "finetune.png").stat().st_size > 0 and (out / "finetune.pdf").stat().st_size > 0
+    assert "`finetune.png`" in (out / "report.md").read_text()
     # The same configuration again is found finished (resume), not rerun.
     again = app("+experiment=finetune", f"task={task}", "seeds=2", "task.episode_steps=4", "finetune.episodes=1",
                 "finetune.losses=[task_cost,distill_actions]", f"hydra.run.dir={out}")

@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from torch_proxpi.hardware.env import FR3Env
-from torch_proxpi.priors.act import fr3_reach
+from torch_proxpi.tasks.fr3 import target_reach
 from torch_proxpi.tasks.fr3.switch import FR3SwitchTask
 
 pytestmark = pytest.mark.integration
@@ -28,7 +28,7 @@ def test_the_env_is_the_hardware_fr3_whose_command_switches():
     env = task.make_env([0])
     assert isinstance(env, FR3Env)
     state = env.reset()
-    start = fr3_reach.sample_start(fr3_reach.load_model(), 0)  # where the prior's evaluations start
+    start = target_reach.sample_start(target_reach.load_model(), 0)  # where the prior's evaluations start
     assert np.allclose(state[0, 1:8].double().numpy(), start, atol=1e-6)
     hold = state[:, 1:8].clone()
     commanded = [env.scene.goal_position[0].tolist()]
@@ -36,9 +36,9 @@ def test_the_env_is_the_hardware_fr3_whose_command_switches():
         env.step(hold)
         commanded.append(env.scene.goal_position[0].tolist())
     env.close()
-    switched = [i for i, goal in enumerate(commanded) if np.allclose(goal, fr3_reach.SWITCH_TARGET_POS)]
+    switched = [i for i, goal in enumerate(commanded) if np.allclose(goal, target_reach.SWITCH_TARGET_POS)]
     assert switched == list(range(15, 31))  # t = 0.3 s at 50 Hz
-    assert np.allclose(commanded[0], fr3_reach.TARGET_POS)
+    assert np.allclose(commanded[0], target_reach.TARGET_POS)
     # holding still makes no progress toward the switched target
     assert task.progress(env.trace(), env.scene).item() == pytest.approx(0.0, abs=1e-3)
 
@@ -56,7 +56,7 @@ def test_a_short_run_records_progress_timing_and_the_path(tmp_path):
     assert record["config"]["task"]["backend"] == "twin"
     with np.load(out / "diagnostics.npz") as diagnostics:
         assert diagnostics["ee_pos"].shape == (1, 31, 3) and diagnostics["plan_s"].shape == (1, 31)
-        assert np.allclose(diagnostics["goal_position"][0], fr3_reach.SWITCH_TARGET_POS)  # the final scene
+        assert np.allclose(diagnostics["goal_position"][0], target_reach.SWITCH_TARGET_POS)  # the final scene
     report = subprocess.run([sys.executable, "-m", "torch_proxpi.report", str(out)], capture_output=True, text=True,
                             timeout=300)
     assert report.returncode == 0, report.stderr

@@ -18,10 +18,10 @@ import torch
 pytest.importorskip("franky")
 pytest.importorskip("franky_sim")
 
+from torch_proxpi.contract.task import Scene  # noqa: E402
 from torch_proxpi.hardware.backend import ConnectionFailed  # noqa: E402
 from torch_proxpi.hardware.env import FR3Env  # noqa: E402
 from torch_proxpi.hardware.franky_backend import FrankyBackend  # noqa: E402
-from torch_proxpi.tasks.base import Scene  # noqa: E402
 
 pytestmark = pytest.mark.integration
 

@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 import torch
 
+from torch_proxpi.contract.task import Scene
 from torch_proxpi.hardware.backend import FR3_HOME
 from torch_proxpi.hardware.env import FR3Env
 from torch_proxpi.hardware.limits import fr3_limits
 from torch_proxpi.hardware.safety import SafetyFilter
 from torch_proxpi.hardware.twin import MujocoTwinBackend
 from torch_proxpi.hardware.workspace import FR3Kinematics
-from torch_proxpi.tasks.base import Scene
 
 pytestmark = pytest.mark.integration
 

@@ -9,7 +9,7 @@ import pytest
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import EpisodeTrace, Scene
+from torch_proxpi.contract.task import EpisodeTrace, Scene
 from torch_proxpi.tasks.metrics import progress
 from torch_proxpi.tasks.mujoco_task import MujocoProblem, MujocoTask
 

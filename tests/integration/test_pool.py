@@ -7,8 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from torch_proxpi.pool import pool
-from torch_proxpi.runner import ess_quartiles, reset_fraction
+from torch_proxpi.app.pool import pool
+from torch_proxpi.app.statistics import ess_quartiles, reset_fraction
 
 pytestmark = pytest.mark.integration
 

@@ -7,7 +7,7 @@ import sys
 import mujoco
 import pytest
 
-from torch_proxpi.render import EpisodeRenderer, RenderUnavailable
+from torch_proxpi.app.render import EpisodeRenderer, RenderUnavailable
 from torch_proxpi.tasks.nav2d import Nav2DTask
 
 pytestmark = pytest.mark.integration

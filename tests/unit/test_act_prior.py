@@ -9,11 +9,11 @@ pytest.importorskip("mujoco_menagerie")
 import mujoco  # noqa: E402
 import torch  # noqa: E402
 
-from torch_proxpi.priors.act import fr3_reach  # noqa: E402
+from torch_proxpi.contract.prior import Prior  # noqa: E402
 from torch_proxpi.priors.act.evaluate import commanded_scene  # noqa: E402
 from torch_proxpi.priors.act.prior import ACT_CHECKPOINT, ActPrior, load_act_prior, load_policy  # noqa: E402
 from torch_proxpi.priors.act.train import TRAINING_RECORD  # noqa: E402
-from torch_proxpi.priors.base import Prior  # noqa: E402
+from torch_proxpi.tasks.fr3 import target_reach  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -24,12 +24,12 @@ def policy():
 @pytest.fixture(scope="module")
 def states():
     """Full-physics states [3, 15] of three random starts, as the FR3 env hands them over."""
-    model = fr3_reach.load_model()
+    model = target_reach.load_model()
     data = mujoco.MjData(model)
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     rows = []
     for seed in range(3):
-        data.qpos[:] = fr3_reach.sample_start(model, seed, data)
+        data.qpos[:] = target_reach.sample_start(model, seed, data)
         data.qvel[:] = np.linspace(-0.2, 0.2, 7)
         row = np.zeros(mujoco.mj_stateSize(model, spec))
         mujoco.mj_getState(model, data, row, spec)
@@ -44,8 +44,8 @@ def _scene(goal):
 def test_the_checkpoint_records_its_scenario():
     record = json.loads((ACT_CHECKPOINT / TRAINING_RECORD).read_text())
     scenario = record["scenario"]
-    assert scenario["target_pos"] == fr3_reach.TARGET_POS.tolist()
-    assert scenario["control_dt"] == fr3_reach.CONTROL_DT and scenario["chunk_size"] == 40
+    assert scenario["target_pos"] == target_reach.TARGET_POS.tolist()
+    assert scenario["control_dt"] == target_reach.CONTROL_DT and scenario["chunk_size"] == 40
     assert "python -m torch_proxpi.priors.act.train" in record["command"]
 
 
@@ -54,10 +54,10 @@ def test_it_is_a_prior_of_the_protocol(policy):
 
 
 def test_checkpoint_loads_and_predicts_the_chunk(policy, states):
-    chunk = ActPrior(policy, horizon=40)(states, _scene(fr3_reach.TARGET_POS.tolist()))
+    chunk = ActPrior(policy, horizon=40)(states, _scene(target_reach.TARGET_POS.tolist()))
     assert chunk.shape == (3, 40, 7) and chunk.dtype == torch.float32
     assert torch.isfinite(chunk).all()
-    low, high = (torch.tensor(fr3_reach.load_model().jnt_range[:, i], dtype=torch.float32) for i in (0, 1))
+    low, high = (torch.tensor(target_reach.load_model().jnt_range[:, i], dtype=torch.float32) for i in (0, 1))
     assert ((chunk > low - 0.1) & (chunk < high + 0.1)).all()  # joint targets, not normalised values
 
 
@@ -75,8 +75,8 @@ def test_a_shorter_horizon_is_the_first_part_of_the_chunk(policy, states):
 
 def test_the_commanded_target_is_not_read(policy, states):
     prior = ActPrior(policy, horizon=20)
-    trained = prior(states, _scene(fr3_reach.TARGET_POS.tolist()))
-    switched = prior(states, _scene(fr3_reach.SWITCH_TARGET_POS.tolist()))
+    trained = prior(states, _scene(target_reach.TARGET_POS.tolist()))
+    switched = prior(states, _scene(target_reach.SWITCH_TARGET_POS.tolist()))
     torch.testing.assert_close(trained, switched, rtol=0, atol=0)
 
 

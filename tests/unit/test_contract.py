@@ -5,9 +5,10 @@ import pytest
 import torch
 from torch import Tensor
 
+from torch_proxpi.app.runner import TaskCost
+from torch_proxpi.contract.task import Scene, temperature_for
 from torch_proxpi.priors.sac_prior import load_sac_prior
-from torch_proxpi.runner import TaskCost
-from torch_proxpi.tasks.base import PlanarScene, Scene, temperature_for
+from torch_proxpi.tasks.planar_task import PlanarScene
 
 
 @dataclass(frozen=True)

@@ -3,15 +3,15 @@ import pytest
 import torch
 
 from torch_proxpi import MPPI, schemes
+from torch_proxpi.app.runner import TaskCost
+from torch_proxpi.contract.planning import TwinPlanningModel
 from torch_proxpi.finetune import (ActionDistillation, ControllerOutput, NominalDistillation, NominalTaskCost,
                                    PriorFineTuner, ThroughController, WeightedObjective)
 from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
 from torch_proxpi.priors.tanh_gaussian_actor import TanhGaussianActor
-from torch_proxpi.runner import TaskCost
-from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.nav2d import Nav2DTask
-from torch_proxpi.tasks.planning import TwinPlanningModel
+from torch_proxpi.tasks.planar_task import PlanarScene
 
 B, K, T = 3, 16, 6
 SEEDS = [3, 4, 5]

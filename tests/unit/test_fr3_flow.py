@@ -2,7 +2,7 @@
 import pytest
 import torch
 
-from torch_proxpi.priors.base import Prior
+from torch_proxpi.contract.prior import Prior
 from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, load_flow, save_flow
 from torch_proxpi.priors.flow_matching.model import CONDITION_DIM, PlanFlow, condition_features
 from torch_proxpi.priors.flow_matching.prior import FlowPrior, plan_condition

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from torch_proxpi.report_switch import SwitchEpisode, numbers, reach_time
+from torch_proxpi.report.switch import SwitchEpisode, numbers, reach_time
 from torch_proxpi.tasks.fr3.progress import fr3_progress
 from torch_proxpi.tasks.fr3.switch import FR3SwitchTask
 from torch_proxpi.tasks.fr3.switch_progress import switch_progress, switch_step

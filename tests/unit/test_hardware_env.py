@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 import torch
 
+from torch_proxpi.contract.task import Env, Scene
 from torch_proxpi.hardware.backend import FR3_HOME, ConnectionFailed, RobotNotReady, RobotStopped
 from torch_proxpi.hardware.env import FR3Env
 from torch_proxpi.hardware.fake import FakeBackend, Faults
 from torch_proxpi.hardware.limits import Q_MAX, Q_MIN, fr3_limits
 from torch_proxpi.hardware.workspace import FR3Kinematics, Workspace
-from torch_proxpi.tasks.base import Env, Scene
 
 from .test_hardware_safety import assert_within_limits, references
 
@@ -46,7 +46,7 @@ def action(q) -> torch.Tensor:
 
 
 def test_state_is_menagerie_fr3_full_physics_layout():
-    from torch_proxpi.tasks.menagerie import menagerie_spec
+    from torch_proxpi.menagerie import menagerie_spec
 
     model = menagerie_spec("franka_fr3", "scene").compile()
     env, _ = make_env()

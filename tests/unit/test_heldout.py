@@ -2,7 +2,7 @@
 import pytest
 from omegaconf import OmegaConf
 
-from torch_proxpi.heldout import HeldOutConfirmation, confirmation_overrides
+from torch_proxpi.app.heldout import HeldOutConfirmation, confirmation_overrides
 
 
 def test_the_best_parameters_and_the_heldout_seed_replace_the_studys_own_values():

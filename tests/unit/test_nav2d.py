@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import torch
 
-from torch_proxpi.tasks.base import PlanarScene
 from torch_proxpi.tasks.nav2d import Nav2DTask
 from torch_proxpi.tasks.nav2d.cost import footprint_clearance
 from torch_proxpi.tasks.nav2d.robot import nav2d_mjcf
+from torch_proxpi.tasks.planar_task import PlanarScene
 
 TWIN_TOLERANCE = 1e-9  # float64: the twin is MuJoCo's Euler recursion in closed form
 

@@ -16,7 +16,7 @@ def test_every_folder_with_modules_is_a_package(root):
 
 def test_missing_menagerie_model_names_the_fix(monkeypatch, tmp_path):
     pytest.importorskip("mujoco_menagerie")
-    from torch_proxpi.tasks.menagerie import menagerie_spec
+    from torch_proxpi.menagerie import menagerie_spec
 
     monkeypatch.setenv("MENAGERIE_ROOT", str(tmp_path))
     with pytest.raises(FileNotFoundError, match="MENAGERIE_ROOT"):

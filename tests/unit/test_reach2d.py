@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from torch_proxpi.tasks.base import PlanarScene
+from torch_proxpi.tasks.planar_task import PlanarScene
 from torch_proxpi.tasks.reach2d import Reach2DTask
 from torch_proxpi.tasks.reach2d.cost import link_clearance
 from torch_proxpi.tasks.reach2d.robot import joint_coordinates, reach2d_mjcf

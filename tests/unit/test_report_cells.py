@@ -1,8 +1,8 @@
 """Fixed-setting reports: n/a cells, success counts at SUCCESS_PROGRESS, and Fig. 8 with what it leaves out."""
-from torch_proxpi import report
-from torch_proxpi.report_data import by_cell, collect, ess_selection, success_count
-from torch_proxpi.report_tables import progress_tables
-from torch_proxpi.results import write_results
+from torch_proxpi.app.results import write_results
+from torch_proxpi.report import document as report
+from torch_proxpi.report.data import by_cell, collect, ess_selection, success_count
+from torch_proxpi.report.tables import progress_tables
 from torch_proxpi.tasks.metrics import SUCCESS_PROGRESS
 
 from .test_results_report import record

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import torch
 
-from torch_proxpi.outlines import arm_outline, footprint_outline
+from torch_proxpi.tasks.outlines import arm_outline, footprint_outline
 from torch_proxpi.tasks.reach2d.robot import joint_points
 
 

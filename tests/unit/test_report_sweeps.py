@@ -4,10 +4,10 @@ import os
 
 import pytest
 
-from torch_proxpi import report
-from torch_proxpi.figures import AXES, draw_sweep, pyplot
-from torch_proxpi.report_data import SWEEP_AXES, collect, sweep_rows, sweep_series, varying_settings
-from torch_proxpi.results import write_results
+from torch_proxpi.app.results import write_results
+from torch_proxpi.report import document as report
+from torch_proxpi.report.data import SWEEP_AXES, collect, sweep_rows, sweep_series, varying_settings
+from torch_proxpi.report.figures import AXES, draw_sweep, pyplot
 
 from .test_results_report import record
 

@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from torch_proxpi import report
-from torch_proxpi.figures import draw_trajectories, pyplot
-from torch_proxpi.outlines import arm_outline, footprint_outline
-from torch_proxpi.report_data import by_cell, collect
-from torch_proxpi.results import write_diagnostics, write_results
+from torch_proxpi.app.results import write_diagnostics, write_results
+from torch_proxpi.report import document as report
+from torch_proxpi.report.data import by_cell, collect
+from torch_proxpi.report.figures import draw_trajectories, pyplot
+from torch_proxpi.tasks.outlines import arm_outline, footprint_outline
 
 from .test_results_report import record
 

@@ -6,10 +6,10 @@ import stat
 import numpy as np
 import pytest
 
-from torch_proxpi import report
-from torch_proxpi.report_data import SweepPoint, by_cell, collect
-from torch_proxpi.report_tables import bold_set, progress_tables
-from torch_proxpi.results import REQUIRED_KEYS, read_results, write_diagnostics, write_results
+from torch_proxpi.app.results import REQUIRED_KEYS, read_results, write_diagnostics, write_results
+from torch_proxpi.report import document as report
+from torch_proxpi.report.data import SweepPoint, by_cell, collect
+from torch_proxpi.report.tables import bold_set, progress_tables
 
 
 def record(task="nav2d", ood=True, scheme="proxpi", progress=(1.0, 0.98), **settings):
@@ -90,7 +90,7 @@ def sweep_record(scheme, rho, progress):
 
 
 def test_transition_range_spans_last_full_success_to_first_total_failure():
-    from torch_proxpi.figures import transition_range
+    from torch_proxpi.report.figures import transition_range
 
     def point(rho, successes):
         return SweepPoint(rho, successes / 2, 0.0, successes, 2, 64, None, None)

@@ -1,7 +1,7 @@
 """The per-run statistics the report relies on: the reset fraction and the ESS quartiles."""
 import numpy as np
 
-from torch_proxpi.runner import EpisodeLog
+from torch_proxpi.app.runner import EpisodeLog
 
 
 def log(nominal_cost, prior_cost, ess):

@@ -10,13 +10,13 @@ from hydra import compose, initialize_config_module
 from torch import Tensor
 from torch.distributions import AffineTransform, Independent, Normal, TanhTransform, TransformedDistribution
 
+from torch_proxpi.contract.task import Env, EpisodeTrace
 from torch_proxpi.priors import ClosedLoopPolicyPrior, TanhGaussianActor, load_actor, load_sac_prior, save_actor
 from torch_proxpi.priors.checkpoint import sac_checkpoint_path
 from torch_proxpi.priors.goal_env import GoalReward
 from torch_proxpi.priors.prior_only import run_prior_only
-from torch_proxpi.tasks.base import Env, EpisodeTrace, PlanarScene
 from torch_proxpi.tasks.metrics import progress
-from torch_proxpi.tasks.planar_task import PlanarMujocoTask
+from torch_proxpi.tasks.planar_task import PlanarMujocoTask, PlanarScene
 
 DT = 0.1
 REWARD = GoalReward(progress=1.0, distance=0.1, control=0.01, precision=1.0, precision_length=0.05)
@@ -276,7 +276,7 @@ def test_missing_checkpoint_error_names_the_training_command():
 def test_prior_config_builds_the_horizon_prior(tmp_path: Path):
     from hydra.utils import instantiate
 
-    from torch_proxpi.cli import learned_prior_config
+    from torch_proxpi.app.build import learned_prior_config
 
     path = save_actor(tmp_path / "prior.pt", make_actor(), "point_mass", {})
     with initialize_config_module(config_module="torch_proxpi.conf", version_base=None):

@@ -7,7 +7,7 @@ import pytest
 import torch
 from torch import nn
 
-from torch_proxpi.priors.base import episode_info
+from torch_proxpi.contract.prior import episode_info
 from torch_proxpi.priors.unitree import LocomotionPrior, load_onnx_mlp, locomotion_prior, projected_gravity, read_deploy
 from torch_proxpi.priors.unitree.policy_files import policy_dir
 from torch_proxpi.tasks.unitree import G1, GO2, QPOS_OFFSET, robot_model
@@ -165,7 +165,7 @@ def test_prior_holds_the_policy_target_over_the_horizon_in_actuator_order(robot)
 
 @pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)
 def test_prior_implements_the_protocol_and_names_its_files(robot):
-    from torch_proxpi.priors.base import Prior
+    from torch_proxpi.contract.prior import Prior
 
     prior = locomotion_prior(robot, horizon=40)
     assert isinstance(prior, Prior)

@@ -21,9 +21,9 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
+from torch_proxpi.contract.planning import TwinPlanningModel
+from torch_proxpi.contract.task import Scene, Task
 from torch_proxpi.finetune.through_controller import ControllerOutput
-from torch_proxpi.tasks.base import Scene, Task
-from torch_proxpi.tasks.planning import TwinPlanningModel
 
 
 class NominalTaskCost:

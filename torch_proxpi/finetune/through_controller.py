@@ -14,11 +14,11 @@ from typing import Callable, Sequence
 import torch
 from torch import Tensor
 
+from torch_proxpi.contract.prior import Prior
+from torch_proxpi.contract.task import Scene
 from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.mppi import MPPI
-from torch_proxpi.priors.base import Prior
-from torch_proxpi.runner import plan_of
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.prior_plan import plan_of
 
 SampleCost = Callable[[Tensor, Tensor], Tensor]  # (state [B, nx], V [B, K, T, nu]) -> S [B, K], no gradient needed
 

@@ -7,8 +7,8 @@ from typing import Callable, Optional
 import torch
 from torch import Tensor
 
+from torch_proxpi.contract.task import Scene
 from torch_proxpi.finetune.through_controller import ControllerOutput, ThroughController
-from torch_proxpi.tasks.base import Scene
 
 Loss = Callable[[ControllerOutput, Tensor, Scene], Tensor]  # (output, state, scene) -> scalar
 

@@ -15,8 +15,8 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from torch_proxpi.report_names import scheme_rank
-from torch_proxpi.results import RESULTS_NAME, read_results
+from torch_proxpi.app.results import RESULTS_NAME, read_results
+from torch_proxpi.report.names import scheme_rank
 from torch_proxpi.tasks.metrics import SUCCESS_PROGRESS
 
 SWEEP_AXES = ("rho", "K", "T", "sigma_scale", "lam", "alpha")  # settings a sweep figure can plot against

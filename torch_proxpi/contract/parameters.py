@@ -1,10 +1,21 @@
-"""A checkpoint's task parameters against the task it is loaded on: the keys that differ, named."""
+"""What a learned prior depends on (``Task.prior_parameters``), recorded by its checkpoint, against the task it
+is loaded on: the keys that differ, named."""
 from __future__ import annotations
 
 from collections.abc import Mapping
 from typing import Any
 
-from torch_proxpi.provenance import flatten
+
+def flatten(parameters: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """{"robot": {"mass": 65}} -> {"robot.mass": 65}."""
+    flat: dict[str, Any] = {}
+    for key, value in parameters.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, f"{name}."))
+        else:
+            flat[name] = value
+    return flat
 
 
 def differing_keys(trained: Mapping[str, Any], task: Mapping[str, Any]) -> list[str]:

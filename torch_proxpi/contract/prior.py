@@ -12,7 +12,7 @@ from typing import Protocol, runtime_checkable
 
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.contract.task import Scene
 
 
 @runtime_checkable

@@ -1,8 +1,8 @@
 """The report's tables as text: the paper's progress tables (Markdown, LaTeX) and the sweep table."""
 from __future__ import annotations
 
-from torch_proxpi.report_data import Cells, Run, group_of, success_count
-from torch_proxpi.report_names import scheme_label, scheme_rank, split_label, task_label, value_text
+from torch_proxpi.report.data import Cells, Run, group_of, success_count
+from torch_proxpi.report.names import scheme_label, scheme_rank, split_label, task_label, value_text
 from torch_proxpi.tasks.metrics import SUCCESS_PROGRESS
 
 BOLD_WITHIN = 0.01  # the paper's rule: bold the best and every scheme within 0.01 of it

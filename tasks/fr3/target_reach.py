@@ -1,4 +1,5 @@
-"""The single-target FR3 reach the ACT prior is trained on (paper App. "Experimental Details").
+"""The single-target FR3 reach: the scenario the ACT prior is trained on (paper App. "Experimental Details")
+and the target switch starts from (tasks/fr3/switch.py).
 
 The robot is Menagerie's FR3 scene (arm on a floor, no hand); its seven position actuators track joint
 targets, the control that the prior predicts. The end effector is Menagerie's ``attachment_site``, the
@@ -14,7 +15,7 @@ import math
 import mujoco
 import numpy as np
 
-from torch_proxpi.tasks.menagerie import menagerie_spec
+from torch_proxpi.menagerie import menagerie_spec
 
 ROBOT, ENTRY = "franka_fr3", "scene"
 EE_SITE = "attachment_site"

@@ -14,7 +14,7 @@ from typing import Optional
 import mujoco
 import numpy as np
 
-from torch_proxpi.tasks.base import Task
+from torch_proxpi.contract.task import Task
 from torch_proxpi.tasks.mujoco_state import FULL_PHYSICS
 
 WIDTH, HEIGHT = 480, 360

@@ -63,17 +63,6 @@ class Scene:
         return {k: v.detach().cpu().numpy() for k, v in self.tensors().items()}
 
 
-@dataclass(frozen=True)
-class PlanarScene(Scene):
-    """nav2d / reach2d: a 2-D goal and circular obstacles in the plane.
-
-    goal:      [B, 2] target position in the world (nav2d) or task space (reach2d).
-    obstacles: [B, M, 3] circles (x, y, radius); M = 0 in distribution.
-    """
-
-    goal: Tensor
-    obstacles: Tensor
-
 
 @dataclass
 class EpisodeTrace:

@@ -4,8 +4,8 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Dynamics
-from torch_proxpi.tasks.shapes import check_shape
+from torch_proxpi.contract.task import Dynamics
+from torch_proxpi.validation import check_shape
 
 
 def check_rollout_inputs(state: Tensor, actions: Tensor, state_dim: int, action_dim: int) -> None:

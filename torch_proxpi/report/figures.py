@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from torch_proxpi.report_data import Run, Setting, SweepPoint, SweepSeries
-from torch_proxpi.report_names import scheme_label, scheme_rank, setting_text, split_label, task_label, value_text
-from torch_proxpi.results import DIAGNOSTICS_NAME
+from torch_proxpi.app.results import DIAGNOSTICS_NAME
+from torch_proxpi.report.data import Run, Setting, SweepPoint, SweepSeries
+from torch_proxpi.report.names import scheme_label, scheme_rank, setting_text, split_label, task_label, value_text
 from torch_proxpi.tasks.metrics import SUCCESS_PROGRESS
 
 AXES = {  # sweep key -> (axis label, log axis); the keys are report_data.SWEEP_AXES

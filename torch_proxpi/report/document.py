@@ -16,14 +16,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from torch_proxpi.figures import ess_bars, sweep_figure, trajectory_figure
-from torch_proxpi.report_data import (Cells, Run, Superseded, by_cell, collect, ess_selection, other_configuration,
+from torch_proxpi.app.results import RESULTS_NAME
+from torch_proxpi.report.data import (Cells, Run, Superseded, by_cell, collect, ess_selection, other_configuration,
                                       sweep_axes, sweep_rows, sweep_series, varying_settings)
-from torch_proxpi.report_names import scheme_label, task_label
-from torch_proxpi.report_renders import render_lines
-from torch_proxpi.report_switch import switch_lines
-from torch_proxpi.report_tables import progress_tables, sweep_table
-from torch_proxpi.results import RESULTS_NAME
+from torch_proxpi.report.figures import ess_bars, sweep_figure, trajectory_figure
+from torch_proxpi.report.finetune import finetune_lines
+from torch_proxpi.report.names import scheme_label, task_label
+from torch_proxpi.report.renders import render_lines
+from torch_proxpi.report.switch import switch_lines
+from torch_proxpi.report.tables import progress_tables, sweep_table
 
 
 def superseded_note(superseded: Superseded, varying: list[str]) -> list[str]:
@@ -86,7 +87,7 @@ def fixed_setting_report(runs: list[Run], varying: list[str], out: Path) -> list
         lines += render_lines(task, ood, cell, out)
     if any(ood for _, ood in cells):
         lines += ess_lines(cells, out)
-    return lines + switch_lines(runs, out)
+    return lines + switch_lines(runs, out) + finetune_lines(runs, out)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -115,7 +116,3 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     print(f"report written to {out / 'report.md'}")
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 from hydra.utils import instantiate
 
-from torch_proxpi.figures import pyplot, save_figure
-from torch_proxpi.render import RenderUnavailable, terminal_frame
-from torch_proxpi.report_data import Run
-from torch_proxpi.report_names import scheme_label, scheme_rank, split_label, task_label
-from torch_proxpi.results import DIAGNOSTICS_NAME
+from torch_proxpi.app.render import RenderUnavailable, terminal_frame
+from torch_proxpi.app.results import DIAGNOSTICS_NAME
+from torch_proxpi.report.data import Run
+from torch_proxpi.report.figures import pyplot, save_figure
+from torch_proxpi.report.names import scheme_label, scheme_rank, split_label, task_label
 from torch_proxpi.tasks.metrics import SUCCESS_PROGRESS
 
 

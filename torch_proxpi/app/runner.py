@@ -15,10 +15,11 @@ import torch
 from torch import Tensor
 from tqdm import tqdm
 
+from torch_proxpi.app.statistics import ess_quartiles, reset_fraction
+from torch_proxpi.contract.prior import Prior
+from torch_proxpi.contract.task import Env, PlanningModel, Scene, Task
 from torch_proxpi.mppi import MPPI
-from torch_proxpi.prior_plan import PriorPlan
-from torch_proxpi.priors.base import Prior
-from torch_proxpi.tasks.base import Env, PlanningModel, Scene, Task
+from torch_proxpi.prior_plan import plan_of
 from torch_proxpi.weights import effective_sample_size, softmax_weights
 
 
@@ -102,46 +103,6 @@ class EpisodeLog:
         return ess_quartiles(self.task_ess_over_k if common else self.ess_over_k)
 
 
-# The log's arrays laid out [N replans, B seeds]; every other array has the seeds first.
-REPLAN_MAJOR = ("ess_over_k", "task_ess_over_k", "nominal_cost", "prior_cost")
-
-
-def reset_fraction(prior_cost: Optional[np.ndarray], nominal_cost: Optional[np.ndarray]) -> Optional[float]:
-    """Per-seed fraction of replans where re-centring on the prior costs more (Delta J_reset > 0), seed mean.
-
-    Costs are [N, B]. The first replan is left out: its U^- is the initial nominal, not a carried one.
-    """
-    if prior_cost is None or len(prior_cost) < 2:
-        return None
-    return float(np.mean(np.mean(prior_cost[1:] > nominal_cost[1:], axis=0)))
-
-
-def episode_statistics(arrays: dict[str, np.ndarray]) -> dict:
-    """The results record's statistics of a batch of episodes, from its log's arrays (EpisodeLog.arrays(),
-    or the diagnostics file that holds them)."""
-    progress = arrays["progress"]
-    own = ess_quartiles(arrays.get("ess_over_k"))
-    return {"progress": progress.tolist(), "progress_mean": float(np.mean(progress)),
-            "progress_std": float(np.std(progress)), "collisions": int(arrays["collided"].sum()),
-            "ess_over_k_median": own[1] if own else None, "ess_over_k_quartiles": own,
-            "task_ess_over_k_quartiles": ess_quartiles(arrays.get("task_ess_over_k")),
-            "reset_fraction": reset_fraction(arrays.get("prior_cost"), arrays.get("nominal_cost"))}
-
-
-def throughput(control_steps: int, wall_s: float, controller_s: float) -> dict:
-    """Control periods per second of wall time and of controller time alone."""
-    return {"control_steps_per_s": control_steps / wall_s,
-            "controller_steps_per_s": control_steps / max(controller_s, 1e-12)}
-
-
-def ess_quartiles(ess_over_k: Optional[np.ndarray]) -> Optional[list[float]]:
-    """[q25, median, q75] over seeds of each seed's median ESS/K [N, B] over its replans; None when it was
-    not recorded, or the scheme forms no importance weights (NaN)."""
-    if ess_over_k is None or not np.isfinite(ess_over_k).all():
-        return None
-    return np.quantile(np.median(ess_over_k, axis=0), [0.25, 0.5, 0.75]).tolist()
-
-
 def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior], control_cost: TaskCost,
                  seeds: list[int], steps: int, diagnostics: Optional[Diagnostics] = None,
                  name: str = "episodes", show_progress: bool = True) -> EpisodeLog:
@@ -183,14 +144,6 @@ def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior],
             state = env.step(action.to(torch.get_default_dtype()).cpu()).to(device, dtype)
             clock["plant"] += time.perf_counter() - start
     return episode_log(env, task, ess, diagnostics, clock)
-
-
-def plan_of(prior: Prior, state: Tensor, scene: Scene, with_log_prob: bool) -> PriorPlan:
-    """The prior's plan from the current state; with its likelihood when the scheme needs one."""
-    actions = prior(state, scene)
-    if not with_log_prob:
-        return PriorPlan(actions)
-    return PriorPlan(actions, lambda samples: prior.log_prob(state, scene, samples))
 
 
 def episode_log(env: Env, task: Task, ess: list[Tensor], diagnostics: Optional[Diagnostics],

@@ -20,19 +20,19 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from torch_proxpi import __version__
-from torch_proxpi.cli import PACKAGE_DIR, learned_prior_config, make_mppi, resolve_device, run_identity
-from torch_proxpi.finetune.figure import finetune_figure
+from torch_proxpi.app.build import learned_prior_config, make_mppi, resolve_device
+from torch_proxpi.app.identity import PACKAGE_DIR, run_identity
+from torch_proxpi.app.provenance import file_hashes, git_commit
+from torch_proxpi.app.results import write_results
+from torch_proxpi.app.runner import TaskCost, run_episodes
+from torch_proxpi.contract.prior import Prior
+from torch_proxpi.contract.task import Task, temperature_for
 from torch_proxpi.finetune.losses import THROUGH_CONTROLLER, make_loss
 from torch_proxpi.finetune.through_controller import ThroughController
 from torch_proxpi.finetune.tuner import PriorFineTuner
-from torch_proxpi.priors.base import Prior
 from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
 from torch_proxpi.priors.prior_only import run_prior_only
-from torch_proxpi.provenance import file_hashes, git_commit
-from torch_proxpi.results import write_results
-from torch_proxpi.runner import TaskCost, run_episodes
 from torch_proxpi.schemes import SCHEMES, Scheme
-from torch_proxpi.tasks.base import Task, temperature_for
 
 SPLITS = (("id", False), ("ood", True))
 # Seeds of a tuning episode beyond the first are offset by this much, so each episode draws fresh noise.
@@ -199,7 +199,5 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     }
     record.update(run_identity(cfg), files_sha256=file_hashes([*task.source_files, *base_prior.source_files]),
                   git=git_commit(PACKAGE_DIR))
-    figure = finetune_figure(record, Path(output_dir))
-    record["finetune"]["figure"] = figure.name
-    write_results(output_dir, record)
+    write_results(output_dir, record)  # its figure: python -m torch_proxpi.report (report/finetune.py)
     return record

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from torch_proxpi.figures import pyplot, save_figure
-from torch_proxpi.report_data import Run
-from torch_proxpi.report_names import scheme_label, scheme_rank
-from torch_proxpi.results import DIAGNOSTICS_NAME
+from torch_proxpi.app.results import DIAGNOSTICS_NAME
+from torch_proxpi.report.data import Run
+from torch_proxpi.report.figures import pyplot, save_figure
+from torch_proxpi.report.names import scheme_label, scheme_rank
 
 TASK = "fr3_switch"
 REACHED = 0.02  # [m] the new target counts as reached once the flange stays this close to it to the end

@@ -14,7 +14,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
-from torch_proxpi.results import RESULTS_NAME, read_results
+from torch_proxpi.app.results import RESULTS_NAME, read_results
 
 STUDY_NAME = "optimization_results.yaml"  # what Hydra's Optuna sweeper writes into the sweep folder
 HELDOUT_NAME = "heldout_results.yaml"

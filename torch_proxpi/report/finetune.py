@@ -1,20 +1,20 @@
-"""The fine-tuning experiment's figure: progress before and after each loss, and the loss while tuning."""
+"""The fine-tuning experiment's figure (finetune.png): progress before and after each loss, and the loss while tuning."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-from torch_proxpi.figures import pyplot, save_figure
-from torch_proxpi.report_names import scheme_label, task_label
+from torch_proxpi.report.data import Run
+from torch_proxpi.report.figures import pyplot, save_figure
+from torch_proxpi.report.names import scheme_label, task_label
 
 LOSS_LABEL = {"task_cost": "gradient through ProxPI (task cost of $U_{next}$)",
               "distill_actions": "distillation of executed actions",
               "distill_nominal": "distillation of $U_{next}$ (no gradient through ProxPI)"}
-FIGURE_NAME = "finetune.png"
 
 
-def finetune_figure(record: dict, out: Path) -> Path:
+def finetune_figure(record: dict, path: Path) -> Path:
     """Three panels: (a) the prior alone, (b) each scheme with the prior, per split and condition, on the
     tuning and confirmation seeds; (c) the fine-tuning loss per replan, each loss scaled by its first value."""
     plt = pyplot()
@@ -52,4 +52,19 @@ def finetune_figure(record: dict, out: Path) -> Path:
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), frameon=False)
     fig.suptitle(f"Fine-tuning the {record['prior'].split('+')[0]} prior online on {task_label(record['task'])} (OOD)")
     fig.tight_layout(rect=(0, 0.08, 1, 0.95))
-    return save_figure(fig, out / FIGURE_NAME)
+    return save_figure(fig, path)
+
+
+def finetune_lines(runs: list[Run], out: Path) -> list[str]:
+    """report.md's lines for ``+experiment=finetune`` runs: one figure each (finetune.png when there is one run)."""
+    tuned = [run for run in runs if "finetune" in run.record]
+    lines = []
+    for i, run in enumerate(tuned):
+        name = "finetune.png" if len(tuned) == 1 else f"finetune_{run.record['task']}_{i}.png"
+        path = finetune_figure(run.record, out / name)
+        ft = run.record["finetune"]
+        lines.append(f"- `{path.name}` (and .pdf): fine-tuning the {run.record['task']} prior with {ft['loss']}: "
+                     f"prior alone OOD {ft['prior_alone_ood_before']:.3f} -> {ft['prior_alone_ood_after']:.3f} "
+                     f"(confirmation seeds {ft['confirm']['prior_alone_ood_before']:.3f} -> "
+                     f"{ft['confirm']['prior_alone_ood_after']:.3f})")
+    return lines + ([""] if lines else [])

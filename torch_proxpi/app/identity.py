@@ -1,0 +1,28 @@
+"""What identifies a run's result, and the finished result of the same identity that a resumed sweep reuses."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from torch_proxpi.app.provenance import config_hash, files_unchanged, result_config
+from torch_proxpi.app.results import RESULTS_NAME, read_results
+
+PACKAGE_DIR = Path(__file__).resolve().parents[1]  # torch_proxpi/: the code whose git commit a result records
+
+
+def run_identity(cfg: DictConfig) -> dict:
+    """What identifies this run's result: its resolved config (less what cannot change it) and that config's hash."""
+    config = result_config(OmegaConf.to_container(cfg, resolve=True))
+    config["choices"] = {k: HydraConfig.get().runtime.choices.get(k) for k in ("task", "scheme", "prior")}
+    return {"config": config, "config_sha256": config_hash(config)}
+
+
+def finished_run(output_dir: Path, identity: dict) -> dict | None:
+    """The valid results of this very configuration already in ``output_dir`` (a resumed sweep), if any:
+    the same config hash, and every file that run loaded still the same."""
+    record = read_results(output_dir / RESULTS_NAME)
+    if record is None or record.get("config_sha256") != identity["config_sha256"]:
+        return None
+    return record if files_unchanged(record.get("files_sha256", {})) else None

@@ -1,0 +1,5 @@
+import sys
+
+from torch_proxpi.report.document import main
+
+sys.exit(main())
