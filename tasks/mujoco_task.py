@@ -18,11 +18,12 @@ import mujoco
 import numpy as np
 from torch import Tensor
 
-from torch_proxpi.contract.planning import check_backend
+from torch_proxpi.contract.planning import check_backend, check_rollout_inputs
 from torch_proxpi.contract.task import Env, PlanningModel, Scene, Task
 from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, substeps_per_control
 from torch_proxpi.tasks.mujoco_rollout import MujocoPlanningModel
 from torch_proxpi.tasks.mujoco_state import FullPhysicsState
+from torch_proxpi.validation import check_shape
 
 CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
 
@@ -153,6 +154,14 @@ class MujocoTask(Task):
         models = [self.compile(p, self.planning) for p in env.problems]
         return MujocoPlanningModel(models, substeps_per_control(models[0], self.control_dt),
                                    FullPhysicsState(models[0]), threads, sensors=True)
+
+    def check_cost_inputs(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: Scene) -> None:
+        """What a cost of this platform reads: state [B, nstate], predictions [B, K, T, n], actions
+        [B, K, T, nu] and a scene of B problems."""
+        check_rollout_inputs(state, actions, self.layout.size, self.action_dim)
+        B, K, T, _ = actions.shape
+        check_shape("predicted", predicted, B=B, K=K, T=T, n=None)
+        scene.check_batch(B)
 
     def split_prediction(self, predicted: Tensor) -> tuple[Tensor, Tensor]:
         """predictions [..., n] -> (full physics states [..., nstate], sensor readings [..., nsensordata])."""

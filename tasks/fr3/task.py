@@ -16,7 +16,6 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.contract.planning import check_rollout_inputs
 from torch_proxpi.contract.task import EpisodeTrace, Scene
 from torch_proxpi.menagerie import menagerie_dir
 from torch_proxpi.tasks.fr3.cost import FR3CostWeights, obstacle_cost, pose_cost
@@ -28,7 +27,6 @@ from torch_proxpi.tasks.fr3.scenario import FR3Problem, FR3Scenario, ProblemSamp
 from torch_proxpi.tasks.fr3.scene import TARGET, compose_scene
 from torch_proxpi.tasks.mujoco_task import MujocoProblem, MujocoTask
 from torch_proxpi.tasks.params import build_params
-from torch_proxpi.validation import check_shape
 
 ACTION_DIM = 7
 
@@ -129,7 +127,7 @@ class FR3ObstacleTask(MujocoTask):
         return q[:, None, :].expand(q.shape[0], horizon, q.shape[-1]).clone()
 
     def cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: PoseScene) -> Tensor:
-        self._check_cost_inputs(state, predicted, actions, scene)
+        self.check_cost_inputs(state, predicted, actions, scene)
         states, sensors = self.split_prediction(predicted)
         speed = self.layout.qvel(states).square().sum(-1)
         return (pose_cost(sensors, scene.goal_position, scene.goal_quat, self.weights)
@@ -137,7 +135,7 @@ class FR3ObstacleTask(MujocoTask):
 
     def residual_cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: PoseScene) -> Tensor:
         """The obstacle (and floor) terms alone: the requirement the obstacle-free prior never saw."""
-        self._check_cost_inputs(state, predicted, actions, scene)
+        self.check_cost_inputs(state, predicted, actions, scene)
         _, sensors = self.split_prediction(predicted)
         return obstacle_cost(sensors, self.weights).sum(-1)
 
@@ -150,9 +148,3 @@ class FR3ObstacleTask(MujocoTask):
         parameters = {"control_dt": self.control_dt, "plant": dataclasses.asdict(self.plant),
                       "scenario": dataclasses.asdict(self.scenario), "reach": dataclasses.asdict(self.reach)}
         return json.loads(json.dumps(parameters))  # tuples become lists, as in a checkpoint
-
-    def _check_cost_inputs(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: PoseScene) -> None:
-        check_rollout_inputs(state, actions, self.layout.size, self.action_dim)
-        B, K, T, _ = actions.shape
-        check_shape("predicted", predicted, B=B, K=K, T=T, n=None)
-        scene.check_batch(B)

@@ -18,9 +18,8 @@ targets on the six sagittal leg joints: a weak pull next to the task cost.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import mujoco
 import numpy as np
@@ -30,9 +29,7 @@ from torch import Tensor
 from torch_proxpi.contract.task import EpisodeTrace, Scene
 from torch_proxpi.tasks.locomotion.posture import body_axis
 from torch_proxpi.tasks.locomotion.progress import squat_progress, stand_progress_g1
-from torch_proxpi.tasks.locomotion.task import (SENSOR_PREFIX, LocomotionProblem, LocomotionTask, StartPerturbation,
-                                                run_is_ood)
-from torch_proxpi.tasks.params import build_params
+from torch_proxpi.tasks.locomotion.task import SENSOR_PREFIX, LocomotionProblem, LocomotionTask, run_is_ood
 from torch_proxpi.tasks.unitree import G1
 
 FOOT_SITES = ("left_foot", "right_foot")
@@ -82,20 +79,11 @@ class SquatCost:
 class G1SquatTask(LocomotionTask):
     name = "g1_squat"
     robot = G1
+    command_type = SquatCommand
+    cost_type = SquatCost
+    default_planning = {"timestep": 0.01, "cone": "pyramidal", "impratio": 1.0}
     view_distance = 2.6
     view_height = 0.6
-
-    def __init__(self, control_dt: float = 0.02, episode_steps: int = 150, ood: bool = True,
-                 plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
-                 start: Mapping[str, Any] | StartPerturbation | None = None,
-                 command: Mapping[str, Any] | SquatCommand | None = None,
-                 cost: Mapping[str, Any] | SquatCost | None = None,
-                 controller_defaults: Mapping[str, Any] | None = None):
-        self.command = build_params(SquatCommand, command, "g1_squat.command")
-        self.weights = build_params(SquatCost, cost, "g1_squat.cost")
-        super().__init__(control_dt, episode_steps, ood, plant or {"timestep": 0.005},
-                         planning or {"timestep": 0.01, "cone": "pyramidal", "impratio": 1.0}, start,
-                         controller_defaults)
 
     def add_sensors(self, spec: mujoco.MjSpec) -> None:
         for site in FOOT_SITES:

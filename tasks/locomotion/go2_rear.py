@@ -26,9 +26,8 @@ and about 300 for a rear-up nominal 0.5 rad from the standing targets on 6 of th
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import mujoco
 import torch
@@ -37,9 +36,7 @@ from torch import Tensor
 from torch_proxpi.contract.task import EpisodeTrace, Scene
 from torch_proxpi.tasks.locomotion.posture import body_axis, commanded_nose
 from torch_proxpi.tasks.locomotion.progress import rear_progress, stand_progress_go2
-from torch_proxpi.tasks.locomotion.task import (SENSOR_PREFIX, LocomotionProblem, LocomotionTask, StartPerturbation,
-                                                run_is_ood)
-from torch_proxpi.tasks.params import build_params
+from torch_proxpi.tasks.locomotion.task import SENSOR_PREFIX, LocomotionProblem, LocomotionTask, run_is_ood
 from torch_proxpi.tasks.unitree import GO2
 
 FEET = ("FL", "FR", "RL", "RR")
@@ -92,17 +89,8 @@ class RearCost:
 class Go2RearTask(LocomotionTask):
     name = "go2_rear"
     robot = GO2
-
-    def __init__(self, control_dt: float = 0.02, episode_steps: int = 150, ood: bool = True,
-                 plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
-                 start: Mapping[str, Any] | StartPerturbation | None = None,
-                 command: Mapping[str, Any] | RearCommand | None = None,
-                 cost: Mapping[str, Any] | RearCost | None = None,
-                 controller_defaults: Mapping[str, Any] | None = None):
-        self.command = build_params(RearCommand, command, "go2_rear.command")
-        self.weights = build_params(RearCost, cost, "go2_rear.cost")
-        super().__init__(control_dt, episode_steps, ood, plant or {"timestep": 0.005},
-                         planning or {"timestep": 0.01}, start, controller_defaults)
+    command_type = RearCommand
+    cost_type = RearCost
 
     def add_sensors(self, spec: mujoco.MjSpec) -> None:
         for foot in FEET:

@@ -13,20 +13,18 @@ from __future__ import annotations
 from abc import abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import mujoco
 import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.contract.planning import check_rollout_inputs
 from torch_proxpi.menagerie import menagerie_dir
 from torch_proxpi.tasks.locomotion.posture import heading
 from torch_proxpi.tasks.mujoco_task import MujocoProblem, MujocoTask
 from torch_proxpi.tasks.params import build_params
 from torch_proxpi.tasks.unitree import PLANT_PHYSICS, UnitreeRobot, robot_model, robot_spec
-from torch_proxpi.validation import check_shape
 
 SENSOR_PREFIX = "task_"
 GRAVITY = 9.81
@@ -62,16 +60,28 @@ def run_is_ood(problems: Sequence[LocomotionProblem]) -> bool:
 
 
 class LocomotionTask(MujocoTask):
-    """A floor-standing Unitree robot; subclasses add their scene, sensors, cost and progress."""
+    """A floor-standing Unitree robot; subclasses add their command and cost settings, scene, sensors, cost
+    and progress."""
 
-    robot: UnitreeRobot
+    robot: ClassVar[UnitreeRobot]
+    #: the dataclasses of ``command`` and ``cost`` (the weights)
+    command_type: ClassVar[type]
+    cost_type: ClassVar[type]
+    #: MjOption of the plant and of the planning model when the config gives none
+    default_plant: ClassVar[Mapping[str, Any]] = {"timestep": 0.005}
+    default_planning: ClassVar[Mapping[str, Any]] = {"timestep": 0.01}
     #: side view of the render path (Fig. 2, render=true): camera distance [m] and look-at height [m]
     view_distance: float = 1.6
     view_height: float = 0.35
 
-    def __init__(self, control_dt: float, episode_steps: int, ood: bool, plant: Mapping[str, Any],
-                 planning: Mapping[str, Any], start: Mapping[str, Any] | StartPerturbation | None,
-                 controller_defaults: Mapping[str, Any] | None):
+    def __init__(self, control_dt: float = 0.02, episode_steps: int = 150, ood: bool = True,
+                 plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
+                 start: Mapping[str, Any] | StartPerturbation | None = None, command: Any = None, cost: Any = None,
+                 controller_defaults: Mapping[str, Any] | None = None):
+        self.command = build_params(self.command_type, command, f"{self.name}.command")
+        self.weights = build_params(self.cost_type, cost, f"{self.name}.cost")
+        plant = plant or dict(self.default_plant)
+        planning = planning or dict(self.default_planning)
         self.start = build_params(StartPerturbation, start, f"{self.name}.start")
         self._robot = robot_model(self.robot, PLANT_PHYSICS)  # kinematics, joint map, standing pose
         self.source_files = MujocoTask.model_files(menagerie_dir(self.robot.menagerie_name))
@@ -162,12 +172,6 @@ class LocomotionTask(MujocoTask):
                 + weights.heading * drift.square().sum(-1)
                 + weights.angular_velocity * qvel[..., 3:6].square().sum(-1)
                 + weights.joint_velocity * qvel[..., 6:].square().sum(-1))
-
-    def check_cost_inputs(self, state: Tensor, predicted: Tensor, actions: Tensor, scene) -> None:
-        check_rollout_inputs(state, actions, self.layout.size, self.action_dim)
-        B, K, T, _ = actions.shape
-        check_shape("predicted", predicted, B=B, K=K, T=T, n=None)
-        scene.check_batch(B)
 
     def start_heading(self, problems: Sequence[MujocoProblem]) -> Tensor:
         """[B, 2] each seed's initial heading in the floor plane."""
