@@ -4,8 +4,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from torch_proxpi.contract.task import Task
-from torch_proxpi.priors.checkpoint import load_actor, sac_checkpoint_path
 from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
+from torch_proxpi.priors.sac_checkpoint import load_actor, sac_checkpoint_path
 
 
 def load_sac_prior(task: Task, horizon: int, checkpoint: str | None = None,

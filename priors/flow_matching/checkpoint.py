@@ -16,10 +16,10 @@ from typing import Any
 import torch
 
 from torch_proxpi.contract.parameters import check_task_match
+from torch_proxpi.priors.checkpoint import CHECKPOINT_DIR, read_checkpoint
 from torch_proxpi.priors.flow_matching.model import PlanFlow
 
 CHECKPOINT_FORMAT = "torch_proxpi.fr3_plan_flow.v1"
-CHECKPOINT_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
 DEFAULT_CHECKPOINT = CHECKPOINT_DIR / "fr3_flow.pt"
 TRAINING_COMMAND = ("python -m torch_proxpi.priors.flow_matching.demos && "
                     "python -m torch_proxpi.priors.flow_matching.train")
@@ -39,12 +39,7 @@ def load_flow(path: str | Path | None = None, task_parameters: dict[str, Any] | 
               allow_task_mismatch: bool = False) -> tuple[PlanFlow, dict]:
     """(flow, checkpoint payload); with ``task_parameters``, a checkpoint trained on others is refused."""
     path = Path(path) if path is not None else DEFAULT_CHECKPOINT
-    if not path.is_file():
-        raise FileNotFoundError(f"no FR3 flow prior checkpoint at {path}; train one with: {TRAINING_COMMAND}")
-    payload = torch.load(path, map_location="cpu", weights_only=True)
-    if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
-        found = payload.get("format") if isinstance(payload, dict) else type(payload).__name__
-        raise ValueError(f"{path} has format {found!r}, expected {CHECKPOINT_FORMAT!r}")
+    payload = read_checkpoint(path, CHECKPOINT_FORMAT, "FR3 flow prior", TRAINING_COMMAND)
     check_task_match(str(path), payload.get("task_parameters"), task_parameters, TRAINING_COMMAND, allow_task_mismatch)
     flow = PlanFlow(**payload["architecture"])
     flow.load_state_dict(payload["state_dict"])

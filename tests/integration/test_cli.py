@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import torch
 
-from torch_proxpi.priors.checkpoint import sac_checkpoint_path
+from torch_proxpi.priors.sac_checkpoint import sac_checkpoint_path
 
 pytestmark = pytest.mark.integration
 

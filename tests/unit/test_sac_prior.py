@@ -12,9 +12,9 @@ from torch.distributions import AffineTransform, Independent, Normal, TanhTransf
 
 from torch_proxpi.contract.task import Env, EpisodeTrace
 from torch_proxpi.priors import ClosedLoopPolicyPrior, TanhGaussianActor, load_actor, load_sac_prior, save_actor
-from torch_proxpi.priors.checkpoint import sac_checkpoint_path
 from torch_proxpi.priors.goal_env import GoalReward
 from torch_proxpi.priors.prior_only import run_prior_only
+from torch_proxpi.priors.sac_checkpoint import sac_checkpoint_path
 from torch_proxpi.tasks.metrics import progress
 from torch_proxpi.tasks.planar_task import PlanarMujocoTask, PlanarScene
 
