@@ -4,8 +4,9 @@
 # targets in MuJoCo actuator order (= Unitree SDK order), bounded by the joint ranges.
 # ood: true commands the squat (pelvis 0.79 -> 0.62 m, torso upright, feet planted); false commands
 # the prior's own behaviour, standing with the pelvis at 0.79 m.
-# Its prior is prior=unitree (the standing velocity policy): name it on the command line (the app's
-# default prior is sac, and a task config cannot override a group that comes after it in the defaults).
+# The task selects its own prior, the standing velocity policy (prior=rsl_rl swaps in the locally trained one).
+defaults:
+  - override /prior: unitree
 task:
   _target_: torch_proxpi.tasks.locomotion.G1SquatTask
   _convert_: all

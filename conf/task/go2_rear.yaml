@@ -4,8 +4,9 @@
 # MuJoCo actuator order (FL, FR, RL, RR x hip, thigh, calf), bounded by the joint ranges.
 # ood: true commands the rear-up (base 0.65 m, nose pitched up 90 degrees: why 90 in
 # tasks/locomotion/go2_rear.py); false commands the prior's own behaviour, standing at z_low, level.
-# Its prior is prior=unitree (the standing velocity policy): name it on the command line (the app's
-# default prior is sac, and a task config cannot override a group that comes after it in the defaults).
+# The task selects its own prior, the standing velocity policy (prior=rsl_rl swaps in the locally trained one).
+defaults:
+  - override /prior: unitree
 task:
   _target_: torch_proxpi.tasks.locomotion.Go2RearTask
   _convert_: all

@@ -81,7 +81,8 @@ def app(*overrides):
                           timeout=600)
 
 
-SHORT = ["prior=unitree", "seeds=1", "task.episode_steps=3", "controller.K=8", "show_progress=false"]
+# No prior named: each task config selects its own (the Unitree standing policy).
+SHORT = ["seeds=1", "task.episode_steps=3", "controller.K=8", "show_progress=false"]
 
 
 @pytest.mark.parametrize("name, scheme", [("go2_rear", "proxpi"), ("g1_squat", "mixture")])
@@ -91,6 +92,7 @@ def test_a_short_run_through_the_app_writes_results(tmp_path, name, scheme):
     assert done.returncode == 0, done.stderr
     record = json.loads((out / "results.json").read_text())
     assert record["task"] == name and record["ood"] is True and record["K"] == 8 and record["T"] == 40
+    assert record["prior"] == "unitree"
     assert len(record["progress"]) == 1 and np.isfinite(record["progress"]).all()
     assert any(p.endswith("policy.onnx") for p in record["files_sha256"])
     assert record["prior_info"] == {"nan_steps": [0]}
