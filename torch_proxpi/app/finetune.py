@@ -22,7 +22,7 @@ from omegaconf import DictConfig
 from torch_proxpi import __version__
 from torch_proxpi.app.build import learned_prior_config, make_mppi, resolve_device
 from torch_proxpi.app.identity import PACKAGE_DIR, run_identity
-from torch_proxpi.app.provenance import file_hashes, git_commit
+from torch_proxpi.app.provenance import code_identity, file_hashes, git_commit
 from torch_proxpi.app.results import write_results
 from torch_proxpi.app.runner import TaskCost, run_episodes
 from torch_proxpi.contract.prior import Prior
@@ -198,6 +198,6 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
         "version": __version__, "finetune": finetune,
     }
     record.update(run_identity(cfg), files_sha256=file_hashes([*task.source_files, *base_prior.source_files]),
-                  git=git_commit(PACKAGE_DIR))
+                  git=git_commit(PACKAGE_DIR), code=code_identity())
     write_results(output_dir, record)  # its figure: python -m torch_proxpi.report (report/finetune.py)
     return record

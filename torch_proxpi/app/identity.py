@@ -6,7 +6,7 @@ from pathlib import Path
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
-from torch_proxpi.app.provenance import config_hash, files_unchanged, result_config
+from torch_proxpi.app.provenance import code_unchanged, config_hash, files_unchanged, result_config
 from torch_proxpi.app.results import RESULTS_NAME, read_results
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1]  # torch_proxpi/: the code whose git commit a result records
@@ -21,8 +21,11 @@ def run_identity(cfg: DictConfig) -> dict:
 
 def finished_run(output_dir: Path, identity: dict) -> dict | None:
     """The valid results of this very configuration already in ``output_dir`` (a resumed sweep), if any:
-    the same config hash, and every file that run loaded still the same."""
+    the same config hash, every file that run loaded still the same, and every project module it imported
+    still the same source (a result without that record is not reused)."""
     record = read_results(output_dir / RESULTS_NAME)
     if record is None or record.get("config_sha256") != identity["config_sha256"]:
         return None
-    return record if files_unchanged(record.get("files_sha256", {})) else None
+    if not files_unchanged(record.get("files_sha256", {})) or not code_unchanged(record.get("code")):
+        return None
+    return record

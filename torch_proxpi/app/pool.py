@@ -34,6 +34,9 @@ def load_block(folder: Path) -> tuple[dict, dict[str, np.ndarray]]:
         raise ValueError(f"{folder}: expected a complete {RESULTS_NAME}, found none")
     if "config" not in record or "config_sha256" not in record:
         raise ValueError(f"{folder}: its results carry no resolved config, so its configuration cannot be checked")
+    if "code" not in record:
+        raise ValueError(f"{folder}: its results record no code identity (run by an older version), so blocks "
+                         f"of other code could not be told apart; rerun it")
     if "plant_info" in record or "finetune" in record:
         raise ValueError(f"{folder}: a hardware or fine-tuning run is one episode of its own, not a seed block")
     path = folder / DIAGNOSTICS_NAME
@@ -41,6 +44,11 @@ def load_block(folder: Path) -> tuple[dict, dict[str, np.ndarray]]:
         raise ValueError(f"{folder}: expected {DIAGNOSTICS_NAME} beside its results, found none")
     with np.load(path) as diagnostics:
         return record, {key: diagnostics[key] for key in diagnostics.files}
+
+
+def loaded_contents(record: dict) -> list[str]:
+    """The sha256 of every file a run loaded, without where it lay (another checkout, another machine)."""
+    return sorted(record.get("files_sha256", {}).values())
 
 
 def check_blocks(folders: Sequence[Path], records: Sequence[dict]) -> None:
@@ -55,8 +63,11 @@ def check_blocks(folders: Sequence[Path], records: Sequence[dict]) -> None:
         if differ:
             raise ValueError(f"{folder}: expected the configuration of {folders[0]} but for the seeds, "
                              f"differs in {differ}")
-        if record.get("files_sha256") != first.get("files_sha256"):
+        if loaded_contents(record) != loaded_contents(first):
             raise ValueError(f"{folder}: loaded other files (checkpoints, models) than {folders[0]}")
+        if record["code"]["sha256"] != first["code"]["sha256"]:
+            raise ValueError(f"{folder}: ran other code than {folders[0]} (the sources of the project modules "
+                             f"they imported differ)")
     for (folder, record), (next_folder, following) in zip(zip(folders, records), zip(folders[1:], records[1:])):
         end = record["seed"] + record["seeds"]
         if following["seed"] != end:

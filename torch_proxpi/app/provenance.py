@@ -1,13 +1,16 @@
 """Where a result came from: the canonical hash of its resolved config, the files it loaded, the code.
 
-A resumed sweep reuses a result only when the config hash and the sha256 of every file the run
-loaded (checkpoints, robot models) are unchanged, so no result of another configuration is reused.
+A resumed sweep reuses a result only when the config hash, the sha256 of every file the run loaded
+(checkpoints, robot models) and the source of every project module it imported are unchanged, so no
+result of another configuration or of other code is reused.
 """
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import json
 import subprocess
+import sys
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any, Optional
@@ -56,3 +59,32 @@ def git_commit(directory: Path) -> Optional[dict[str, Any]]:
     except (OSError, subprocess.SubprocessError):
         return None
     return {"commit": commit, "dirty": dirty}
+
+
+# The project's own packages (tasks/, priors/, hardware/ import as torch_proxpi.*): the code a result depends on.
+PROJECT_PACKAGE = "torch_proxpi"
+
+
+def code_identity() -> dict[str, Any]:
+    """{"sha256": one digest, "modules": {module: sha256 of its source}} over every project module imported so
+    far (call it after the run): named by module, not path, so two checkouts of the same code agree."""
+    modules = {}
+    for name, module in sorted(sys.modules.items()):
+        path = getattr(module, "__file__", None)
+        if (name == PROJECT_PACKAGE or name.startswith(PROJECT_PACKAGE + ".")) and path and path.endswith(".py"):
+            modules[name] = file_sha256(Path(path))
+    return {"sha256": config_hash(modules), "modules": modules}
+
+
+def code_unchanged(recorded: Mapping[str, Any] | None) -> bool:
+    """Every module a recorded ``code_identity()`` names still has the recorded source (None: no record, so no)."""
+    if not recorded or not isinstance(recorded.get("modules"), Mapping):
+        return False
+    for name, sha in recorded["modules"].items():
+        try:
+            spec = importlib.util.find_spec(name)
+        except (ImportError, ValueError):
+            return False
+        if spec is None or not spec.origin or not Path(spec.origin).is_file() or file_sha256(Path(spec.origin)) != sha:
+            return False
+    return True

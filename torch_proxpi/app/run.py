@@ -4,6 +4,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
@@ -12,10 +13,10 @@ from omegaconf import DictConfig
 from torch_proxpi.app.build import build_prior, make_mppi, resolve_device
 from torch_proxpi.app.finetune import run_finetune
 from torch_proxpi.app.identity import PACKAGE_DIR, finished_run, run_identity
-from torch_proxpi.app.provenance import file_hashes, git_commit
+from torch_proxpi.app.provenance import code_identity, file_hashes, git_commit
 from torch_proxpi.app.record import results_record
-from torch_proxpi.app.results import write_diagnostics, write_results
-from torch_proxpi.app.runner import Diagnostics, EpisodeLog, TaskCost, run_episodes
+from torch_proxpi.app.results import DIAGNOSTICS_NAME, write_diagnostics, write_results
+from torch_proxpi.app.runner import Diagnostics, TaskCost, run_episodes
 from torch_proxpi.contract.prior import episode_info, has_log_prob
 from torch_proxpi.contract.task import Task, temperature_for
 from torch_proxpi.priors.interpolation import InterpolatedPrior
@@ -31,6 +32,10 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     identity = run_identity(cfg)
     if cfg.resume and (record := finished_run(output_dir, identity)) is not None:
         print(f"{output_dir}: valid results of this configuration already there, skipped (resume=false reruns)")
+        if cfg.render and "finetune" not in record:  # render is no part of the identity: draw the recorded episode
+            with np.load(output_dir / DIAGNOSTICS_NAME) as diagnostics:
+                states = diagnostics["states"][0]
+            write_video_of_first_seed(instantiate(cfg.task, _convert_="all"), cfg, states, output_dir)
         return record
     if cfg.get("finetune") is not None:  # +experiment=finetune: tune the prior, score it before and after
         return run_finetune(cfg, output_dir)
@@ -69,23 +74,24 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     files = [*task.source_files, *(prior.source_files if prior is not None else ())]
     arrays = log.arrays()
     record = results_record(cfg, scheme, lam, prior is not None, log, arrays, wall, task.episode_steps, device)
-    record.update(identity, files_sha256=file_hashes(files), git=git_commit(PACKAGE_DIR))
+    record.update(identity, files_sha256=file_hashes(files), git=git_commit(PACKAGE_DIR), code=code_identity())
     if prior_info := episode_info(prior):
         record["prior_info"] = prior_info
     write_diagnostics(output_dir, arrays)
     write_results(output_dir, record)
     if cfg.render:
-        write_video_of_first_seed(task, cfg, log, output_dir)
+        write_video_of_first_seed(task, cfg, log.states[0], output_dir)
     return record
 
 
-def write_video_of_first_seed(task: Task, cfg: DictConfig, log: EpisodeLog, output_dir: Path) -> None:
-    """``render=true``: the first seed's episode as an MP4; a machine that cannot render says why and goes on."""
+def write_video_of_first_seed(task: Task, cfg: DictConfig, states: np.ndarray, output_dir: Path) -> None:
+    """``render=true``: the first seed's episode (its states [N + 1, nx]) as an MP4; a machine that cannot
+    render says why and goes on."""
     from torch_proxpi.app.render import RenderUnavailable, episode_video
 
     path = output_dir / f"seed{cfg.seed}.mp4"
     try:
-        episode_video(task, cfg.seed, bool(cfg.task.ood), log.states[0], path)
+        episode_video(task, cfg.seed, bool(cfg.task.ood), states, path)
     except RenderUnavailable as error:
         print(f"render: no video ({error})")
     else:
