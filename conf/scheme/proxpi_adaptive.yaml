@@ -2,4 +2,4 @@
 # nominal (torch_proxpi/schemes/adaptive.py has the rule and its reasoning, Sec. III-D).
 _target_: torch_proxpi.schemes.AdaptiveProxPI
 alpha: ${task.controller_defaults.alpha}   # the base (largest) weight: Table I value of the task
-tolerance: ${controller.lam}               # task-cost excess the prior may leave at the fixed point: one temperature
+tolerance: null   # task-cost excess the prior may leave at the fixed point; null: one temperature, the run's lambda

@@ -20,13 +20,14 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from torch_proxpi import __version__
-from torch_proxpi.app.build import learned_prior_config, make_mppi, resolve_device
+from torch_proxpi.app.build import build_scheme, learned_prior_config, make_mppi, resolve_device
 from torch_proxpi.app.identity import PACKAGE_DIR, run_identity
 from torch_proxpi.app.provenance import code_identity, file_hashes, git_commit
 from torch_proxpi.app.results import write_results
 from torch_proxpi.app.runner import TaskCost, run_episodes
+from torch_proxpi.app.settings import ControllerSettings
 from torch_proxpi.contract.prior import Prior
-from torch_proxpi.contract.task import Task, temperature_for
+from torch_proxpi.contract.task import Task
 from torch_proxpi.finetune.losses import THROUGH_CONTROLLER, make_loss
 from torch_proxpi.finetune.through_controller import ThroughController
 from torch_proxpi.finetune.tuner import PriorFineTuner
@@ -55,9 +56,10 @@ def summary(progress: np.ndarray, collided: np.ndarray) -> dict:
 class Evaluation:
     """Scores a prior alone and under each scheme, both splits, on two seed ranges run as one batch."""
 
-    def __init__(self, cfg: DictConfig, task: Task, schemes: dict[str, Scheme], ranges: dict[str, list[int]],
-                 device: torch.device):
-        self.cfg, self.task, self.schemes, self.ranges, self.device = cfg, task, schemes, ranges, device
+    def __init__(self, cfg: DictConfig, task: Task, settings: ControllerSettings, schemes: dict[str, Scheme],
+                 ranges: dict[str, list[int]], device: torch.device):
+        self.cfg, self.task, self.settings, self.schemes = cfg, task, settings, schemes
+        self.ranges, self.device = ranges, device
         self.seeds = [s for seeds in ranges.values() for s in seeds]
 
     def split_by_range(self, progress: np.ndarray, collided: np.ndarray) -> dict:
@@ -87,10 +89,10 @@ class Evaluation:
     def closed_loop(self, prior: Prior, scheme: Scheme, name: str, ood: bool):
         cfg, task = self.cfg, self.task
         env = task.make_env(self.seeds, ood=ood)
-        model = task.make_planning_model(env, cfg.controller.backend, threads=cfg.threads)
+        model = task.make_planning_model(env, self.settings.backend, threads=cfg.threads)
         try:
             cost = TaskCost(task, model, env.scene.to(self.device, torch.get_default_dtype()))
-            controller = controller_for(cfg, task, scheme, name, cost).to(self.device)
+            controller = make_mppi(self.settings.for_scheme(name), task, cost, scheme).to(self.device)
             return run_episodes(env, task, controller, prior, cost, self.seeds, task.episode_steps, None,
                                 name=f"{task.name} {name}", show_progress=cfg.show_progress)
         finally:
@@ -98,28 +100,22 @@ class Evaluation:
             env.close()
 
 
-def controller_for(cfg: DictConfig, task: Task, scheme: Scheme, name: str, cost: TaskCost):
-    sigma = torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=torch.get_default_dtype())
-    return make_mppi(cfg, task, cfg.controller.K, sigma * cfg.controller.sigma_scale,
-                     temperature_for(cfg.controller.lam, name), cost, scheme)
-
-
-def tune(cfg: DictConfig, task: Task, prior: Prior, scheme_name: str, loss_name: str, seeds: list[int],
+def tune(cfg: DictConfig, task: Task, settings: ControllerSettings, prior: Prior, loss_name: str, seeds: list[int],
          device: torch.device) -> dict:
     """Online fine-tuning over ``finetune.episodes`` OOD episodes of ``seeds``: one optimizer step per replan."""
     ft = cfg.finetune
     dtype = torch.get_default_dtype()
-    scheme = instantiate(cfg.scheme)
+    scheme = build_scheme(cfg.scheme, settings)
     optimizer = torch.optim.Adam([p for p in prior.parameters() if p.requires_grad], lr=ft.learning_rate)
     loss = make_loss(loss_name, task)
     history = {"loss": [], "grad_norm": [], "progress": []}
     prior.to(device)
     for episode in range(ft.episodes):
         env = task.make_env(seeds, ood=True)
-        model = task.make_planning_model(env, cfg.controller.backend, threads=cfg.threads)
+        model = task.make_planning_model(env, settings.backend, threads=cfg.threads)
         try:
             cost = TaskCost(task, model, env.scene.to(device, dtype))
-            controller = controller_for(cfg, task, scheme, scheme_name, cost).to(device)
+            controller = make_mppi(settings, task, cost, scheme).to(device)
             tuner = PriorFineTuner(ThroughController(controller, prior, cost), loss, optimizer, ft.max_grad_norm)
             tuner.stepper.reset(len(seeds), [s + EPISODE_NOISE_STRIDE * episode for s in seeds])
             state = env.reset().to(device, dtype)
@@ -155,14 +151,15 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     task: Task = instantiate(cfg.task, _convert_="all")
     if cfg.prior.get("rho") is not None:
         raise ValueError("finetune tunes the learned prior itself: prior.rho (the interpolation of eq. 28) must be null")
-    base_prior = instantiate(learned_prior_config(cfg.prior), task=task, horizon=cfg.controller.T)
+    settings = ControllerSettings.resolve(cfg, task, scheme_name)
+    base_prior = instantiate(learned_prior_config(cfg.prior), task=task, horizon=settings.T)
     tune_seeds = list(range(cfg.seed, cfg.seed + cfg.seeds))
     confirm_seeds = list(range(ft.confirm_seed, ft.confirm_seed + cfg.seeds))
     if set(tune_seeds) & set(confirm_seeds):
         raise ValueError(f"finetune.confirm_seed={ft.confirm_seed}: the confirmation seeds overlap the tuning "
                          f"seeds {cfg.seed}..{cfg.seed + cfg.seeds - 1}")
-    compared = {scheme_name: instantiate(cfg.scheme), **{name: SCHEMES[name]() for name in ft.compare}}
-    evaluate = Evaluation(cfg, task, compared, {"tune": tune_seeds, "confirm": confirm_seeds}, device)
+    compared = {scheme_name: build_scheme(cfg.scheme, settings), **{name: SCHEMES[name]() for name in ft.compare}}
+    evaluate = Evaluation(cfg, task, settings, compared, {"tune": tune_seeds, "confirm": confirm_seeds}, device)
 
     start = time.perf_counter()
     before = evaluate(base_prior)
@@ -170,7 +167,7 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     for loss_name in ft.losses:
         prior = copy.deepcopy(base_prior)
         tick = time.perf_counter()
-        histories[loss_name] = tune(cfg, task, prior, scheme_name, loss_name, tune_seeds, device)
+        histories[loss_name] = tune(cfg, task, settings, prior, loss_name, tune_seeds, device)
         histories[loss_name]["wall_s"] = time.perf_counter() - tick
         after[loss_name] = evaluate(prior)
     wall = time.perf_counter() - start
@@ -188,13 +185,13 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     }
     record = {
         "task": choices.task, "ood": True, "scheme": scheme_name, "prior": f"{choices.prior}+finetune:{headline}",
-        "seeds": cfg.seeds, "seed": cfg.seed, "K": cfg.controller.K, "T": cfg.controller.T,
-        "sigma_scale": cfg.controller.sigma_scale, "lam": temperature_for(cfg.controller.lam, scheme_name),
+        "seeds": cfg.seeds, "seed": cfg.seed, "K": settings.K, "T": settings.T,
+        "sigma_scale": settings.sigma_scale, "lam": settings.lam,
         "alpha": getattr(compared[scheme_name], "alpha", None), "rho": None,
         "progress": result["progress"], "progress_mean": result["progress_mean"],
         "progress_std": result["progress_std"], "collisions": result["collisions"],
         "ess_over_k_median": None, "reset_fraction": None, "wall_s": wall,
-        "control_steps_per_s": None, "device": str(device), "backend": cfg.controller.backend,
+        "control_steps_per_s": None, "device": str(device), "backend": settings.backend,
         "version": __version__, "finetune": finetune,
     }
     record.update(run_identity(cfg), files_sha256=file_hashes([*task.source_files, *base_prior.source_files]),

@@ -8,22 +8,23 @@ from omegaconf import DictConfig
 
 from torch_proxpi import __version__
 from torch_proxpi.app.runner import EpisodeLog
+from torch_proxpi.app.settings import ControllerSettings
 from torch_proxpi.app.statistics import episode_statistics, throughput
 from torch_proxpi.schemes import Scheme
 
 
-def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool, log: EpisodeLog,
+def results_record(cfg: DictConfig, settings: ControllerSettings, scheme: Scheme, uses_prior: bool, log: EpisodeLog,
                    arrays: dict[str, np.ndarray], wall: float, steps: int, device: torch.device) -> dict:
     """The results.json record of DESIGN.md section 3, plus seed, backend, ESS quartiles and timing."""
     choices = HydraConfig.get().runtime.choices
     return {
         "task": choices.task, "ood": bool(cfg.task.ood), "scheme": choices.scheme,
         "prior": choices.prior if uses_prior else None, "seeds": cfg.seeds, "seed": cfg.seed,
-        "K": cfg.controller.K, "T": cfg.controller.T, "sigma_scale": cfg.controller.sigma_scale,
-        "lam": lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
+        "K": settings.K, "T": settings.T, "sigma_scale": settings.sigma_scale,
+        "lam": settings.lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
         **episode_statistics(arrays),
         "wall_s": wall, "controller_s": log.timing["controller"], "diagnostics_s": log.timing["diagnostics"],
         "plant_s": log.timing["plant"], **throughput(cfg.seeds * steps, wall, log.timing["controller"]),
-        "device": str(device), "backend": cfg.controller.backend, "version": __version__,
+        "device": str(device), "backend": settings.backend, "version": __version__,
         **({"plant_info": log.plant_info} if log.plant_info else {}),
     }

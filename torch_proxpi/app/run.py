@@ -10,17 +10,17 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from torch_proxpi.app.build import build_prior, make_mppi, resolve_device
+from torch_proxpi.app.build import build_prior, build_scheme, make_mppi, resolve_device
 from torch_proxpi.app.finetune import run_finetune
 from torch_proxpi.app.identity import PACKAGE_DIR, finished_run, run_identity
 from torch_proxpi.app.provenance import code_identity, file_hashes, git_commit
 from torch_proxpi.app.record import results_record
 from torch_proxpi.app.results import DIAGNOSTICS_NAME, write_diagnostics, write_results
 from torch_proxpi.app.runner import Diagnostics, TaskCost, run_episodes
+from torch_proxpi.app.settings import ControllerSettings
 from torch_proxpi.contract.prior import episode_info, has_log_prob
-from torch_proxpi.contract.task import Task, temperature_for
+from torch_proxpi.contract.task import Task
 from torch_proxpi.priors.interpolation import InterpolatedPrior
-from torch_proxpi.schemes import Scheme
 
 
 def run(cfg: DictConfig, output_dir: Path) -> dict:
@@ -44,24 +44,22 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     scheme_name = HydraConfig.get().runtime.choices.scheme
 
     task: Task = instantiate(cfg.task, _convert_="all")
-    scheme: Scheme = instantiate(cfg.scheme)
+    settings = ControllerSettings.resolve(cfg, task, scheme_name)
+    scheme = build_scheme(cfg.scheme, settings)
     seeds = list(range(cfg.seed, cfg.seed + cfg.seeds))
     env = task.make_env(seeds, ood=cfg.task.ood)
-    model = task.make_planning_model(env, cfg.controller.backend, threads=cfg.threads)
+    model = task.make_planning_model(env, settings.backend, threads=cfg.threads)
     try:
         scene = env.scene.to(device, dtype)
         task_cost = TaskCost(task, model, scene)
         control_cost = TaskCost(task, model, scene, residual=True) if scheme.uses_residual_cost else task_cost
-        task_sigma = torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=dtype)
-        prior = build_prior(cfg, task, task_sigma, task_cost).to(device) if scheme.uses_prior else None
+        prior = build_prior(cfg, task, settings, task_cost).to(device) if scheme.uses_prior else None
         if scheme.needs_log_prob and not has_log_prob(prior):
             raise ValueError(f"{type(scheme).__name__} needs the prior's likelihood, which prior="
                              f"{HydraConfig.get().runtime.choices.prior}"
                              f"{' interpolated (prior.rho)' if isinstance(prior, InterpolatedPrior) else ''} lacks")
-        lam = temperature_for(cfg.controller.lam, scheme_name)
-        controller = make_mppi(cfg, task, cfg.controller.K, task_sigma * cfg.controller.sigma_scale, lam,
-                               control_cost, scheme).to(device)
-        diagnostics = Diagnostics(task_cost, task.lam_for("vanilla")) if cfg.diagnostics else None
+        controller = make_mppi(settings, task, control_cost, scheme).to(device)
+        diagnostics = Diagnostics(task_cost, settings.common_lam) if cfg.diagnostics else None
 
         start = time.perf_counter()
         log = run_episodes(env, task, controller, prior, control_cost, seeds, task.episode_steps, diagnostics,
@@ -73,7 +71,7 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
 
     files = [*task.source_files, *(prior.source_files if prior is not None else ())]
     arrays = log.arrays()
-    record = results_record(cfg, scheme, lam, prior is not None, log, arrays, wall, task.episode_steps, device)
+    record = results_record(cfg, settings, scheme, prior is not None, log, arrays, wall, task.episode_steps, device)
     record.update(identity, files_sha256=file_hashes(files), git=git_commit(PACKAGE_DIR), code=code_identity())
     if prior_info := episode_info(prior):
         record["prior_info"] = prior_info
