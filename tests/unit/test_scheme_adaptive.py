@@ -5,6 +5,8 @@ from hydra import compose, initialize_config_module
 from hydra.utils import instantiate
 
 from torch_proxpi import MPPI, PriorPlan, schemes, theory
+from torch_proxpi.app.build import build_scheme
+from torch_proxpi.app.settings import ControllerSettings
 from torch_proxpi.schemes.adaptive import AdaptiveProxPI
 from .quadratic import random_spd
 
@@ -104,9 +106,12 @@ def test_bad_settings_are_refused():
         AdaptiveProxPI(alpha=1.0, tolerance=0.0)
 
 
-def test_the_config_registers_it_with_the_task_alpha_and_the_temperature_as_tolerance():
-    with initialize_config_module("torch_proxpi.conf", version_base="1.3"):
-        cfg = compose("config", overrides=["task=reach2d", "scheme=proxpi_adaptive"])
-    scheme = instantiate(cfg.scheme)
-    assert isinstance(scheme, schemes.SCHEMES["proxpi_adaptive"])
-    assert scheme.alpha == cfg.task.controller_defaults.alpha and scheme.tolerance == cfg.controller.lam
+def test_the_config_registers_it_with_the_task_alpha_and_the_run_temperature_as_tolerance():
+    for lam, expected in (([], None), (["controller.lam={default: 10.0, proxpi_adaptive: 2.0}"], 2.0)):
+        with initialize_config_module("torch_proxpi.conf", version_base="1.3"):
+            cfg = compose("config", overrides=["task=reach2d", "scheme=proxpi_adaptive", *lam])
+        settings = ControllerSettings.resolve(cfg, instantiate(cfg.task, _convert_="all"), "proxpi_adaptive")
+        scheme = build_scheme(cfg.scheme, settings)
+        assert isinstance(scheme, schemes.SCHEMES["proxpi_adaptive"])
+        assert scheme.alpha == cfg.task.controller_defaults.alpha
+        assert scheme.tolerance == settings.lam == (expected or cfg.controller.lam)
