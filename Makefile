@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -c constraints.txt -e ".[all,robot-sim,test]"
+	$(BIN)/pip install --quiet -c constraints.txt -e ".[all,robot-sim,test,warp]"
 	touch $(STAMP)
 
 setup: $(STAMP)

@@ -22,6 +22,7 @@ from torch_proxpi.tasks.base import Env, PlanningModel, Scene, Task
 from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, substeps_per_control
 from torch_proxpi.tasks.mujoco_rollout import MujocoPlanningModel
 from torch_proxpi.tasks.mujoco_state import FullPhysicsState
+from torch_proxpi.tasks.mujoco_warp import WarpPlanningModel
 from torch_proxpi.tasks.planning import check_backend
 
 CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
@@ -86,13 +87,14 @@ class StateLayout:
 
 
 class MujocoTask(Task):
-    """A platform on MuJoCo with full-physics planning; the only backend is ``mujoco.rollout``.
+    """A platform on MuJoCo with full-physics planning: ``mujoco.rollout`` in C threads (``mujoco``, the
+    default) or MuJoCo Warp on the controller's device (``warp``, the warp extra; float32).
 
     plant / planning: the physics of the stepped plant and of the planning model. Both must tile
     ``control_dt`` with whole timesteps; the planning model may use fewer, longer ones.
     """
 
-    backends = ("mujoco",)
+    backends = ("mujoco", "warp")
 
     def __init__(self, control_dt: float, episode_steps: int, ood: bool, plant: Mapping[str, Any],
                  planning: Mapping[str, Any], controller_defaults: Mapping[str, Any] | None):
@@ -151,8 +153,10 @@ class MujocoTask(Task):
         """Planning models of ``env``'s problems: an env this task made, or a hardware env given them."""
         check_backend(self.name, backend, self.backends)
         models = [self.compile(p, self.planning) for p in env.problems]
-        return MujocoPlanningModel(models, substeps_per_control(models[0], self.control_dt),
-                                   FullPhysicsState(models[0]), threads, sensors=True)
+        substeps = substeps_per_control(models[0], self.control_dt)
+        if backend == "warp":
+            return WarpPlanningModel(models, substeps, sensors=True)
+        return MujocoPlanningModel(models, substeps, FullPhysicsState(models[0]), threads, sensors=True)
 
     def split_prediction(self, predicted: Tensor) -> tuple[Tensor, Tensor]:
         """predictions [..., n] -> (full physics states [..., nstate], sensor readings [..., nsensordata])."""
