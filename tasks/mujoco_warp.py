@@ -16,6 +16,7 @@ of B rows serves any K: MJWarp reads row ``world % B``.
 from __future__ import annotations
 
 import dataclasses
+from contextlib import nullcontext
 from collections.abc import Sequence
 from typing import Any
 
@@ -107,7 +108,7 @@ class WarpPlanningModel:
         wp = self.wp
         device = self._bind(actions.device)
         stream = wp.stream_from_torch(torch.cuda.current_stream(actions.device)) if device.is_cuda else None
-        with wp.ScopedDevice(device), wp.ScopedStream(stream) if stream is not None else _nothing():
+        with wp.ScopedDevice(device), wp.ScopedStream(stream) if stream is not None else nullcontext():
             data, view = self._data(B * K)
             start = state.detach().to(actions.device, torch.float32)
             # sample-major worlds: world k * B + b starts from problem b's state
@@ -253,13 +254,3 @@ class _TorchViews:
         if name not in self._views:
             self._views[name] = self._wp.to_torch(getattr(self._data, name))
         return self._views[name]
-
-
-class _nothing:
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return False
-
-
