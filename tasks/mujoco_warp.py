@@ -179,6 +179,7 @@ class WarpPlanningModel:
             self._device = device
             with self.wp.ScopedDevice(device):
                 self._model = per_world_model(self.wp, self.mjw, self.models)
+                self._static_frames = static_geom_frames(self.models)
         elif device != self._device:
             raise ValueError(f"actions: expected them on {self._device} (where this planning model lives), "
                              f"got {torch_device}")
@@ -189,7 +190,14 @@ class WarpPlanningModel:
         if nworld not in self._datas:
             m = self.models[0]
             data = self.mjw.put_data(m, mujoco.MjData(m), nworld=nworld, nconmax=self.nconmax, njmax=self.njmax)
-            self._datas[nworld] = data, _TorchViews(self.wp, data)
+            views = _TorchViews(self.wp, data)
+            if len(self._static_frames[0]) > 1:
+                # MJWarp places world-attached geoms once, from the data it was given (the first seed's):
+                # each world gets its own seed's placement, as its per-world geom_pos says.
+                for name, frames in zip(("geom_xpos", "geom_xmat"), self._static_frames):
+                    tiles = (nworld // len(frames),) + (1,) * (frames.dim() - 1)  # world k * B + b: problem b's
+                    views[name].copy_(frames.to(views[name].device).repeat(tiles))
+            self._datas[nworld] = data, views
             if self._device.is_cuda and self.wp.is_mempool_enabled(self._device):
                 self._capture(nworld, data)
         return self._datas[nworld]
@@ -213,6 +221,22 @@ def per_world_model(wp, mjw, models: Sequence[mujoco.MjModel]):
         tail = field.shape[1:] + getattr(field.dtype, "_shape_", ())
         field.assign(np.stack([np.asarray(getattr(m, name), dtype=np.float64).reshape(tail) for m in models]))
     return model
+
+
+def static_geom_frames(models: Sequence[mujoco.MjModel]) -> tuple[Tensor, Tensor]:
+    """(geom_xpos [P, ngeom, 3], geom_xmat [P, ngeom, 3, 3]) of each problem's model at rest, P = 1 when they all
+    share one model: where each world's world-attached geoms (an obstacle) sit, which MJWarp never recomputes."""
+    distinct = {id(m): m for m in models}
+    if len(distinct) == 1:
+        models = models[:1]
+    positions, orientations = [], []
+    for m in models:
+        d = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d)
+        positions.append(d.geom_xpos.copy())
+        orientations.append(d.geom_xmat.reshape(-1, 3, 3))
+    return (torch.as_tensor(np.stack(positions), dtype=torch.float32),
+            torch.as_tensor(np.stack(orientations), dtype=torch.float32))
 
 
 def differing_fields(models: Sequence[mujoco.MjModel], warp_model_type: type) -> list[str]:

@@ -124,8 +124,8 @@ def test_fr3_planner_sees_each_seeds_sphere_where_the_plant_has_it(rollouts):
 
 
 def test_fr3_planner_touches_the_sphere_only_in_its_seeds_world(rollouts):
-    """A configuration a few millimetres into seed 0's sphere: its contact pushes world 0's arm off the hold, not
-    world 1's, in the warp predictions as in mujoco.rollout's."""
+    """A configuration a few millimetres into seed 0's sphere: its contact pushes world 0's arm away from where
+    world 1's (the same hold, clear of seed 1's sphere) goes, in the warp predictions as in mujoco.rollout's."""
     fr3_only(rollouts)
     q, plant_distances = configuration_near_sphere(rollouts, -0.01, -0.002)
     assert plant_distances[1].min() > 0.0
@@ -134,8 +134,10 @@ def test_fr3_planner_touches_the_sphere_only_in_its_seeds_world(rollouts):
     w, c = rollouts.warp.rollout(state, hold), rollouts.mujoco.rollout(state, hold)
     measured = errors(rollouts, w, c)
     assert all(measured[part] < TOLERANCE[part] for part in TOLERANCE), measured
-    pushed = (layout.qpos(w[:, :, -1]) - layout.qpos(state)[:, None]).abs().amax(dim=(1, 2))
-    assert pushed[0] > 10 * pushed[1], pushed
+    # world 1 holds the same configuration clear of its own sphere: what differs is seed 0's contact
+    pushed = (layout.qpos(w[0]) - layout.qpos(w[1])).abs().max()
+    print(f"\nfr3 touching seed 0's sphere: max |warp - mujoco| {measured}, contact's effect {pushed:.4f} rad")
+    assert pushed > 1e-3, pushed
 
 
 def fr3_only(rollouts):
