@@ -197,6 +197,8 @@ def test_a_short_episode_through_the_app_plays_out_like_the_c_backend(tmp_path, 
         with np.load(tmp_path / str(job) / "diagnostics.npz") as arrays:
             runs[backend] = record, arrays[SIGNAL[name]]
     (c_record, c_signal), (w_record, w_signal) = runs["mujoco"], runs["warp"]
-    np.testing.assert_allclose(w_record["progress"], c_record["progress"], atol=0.02)
-    np.testing.assert_allclose(w_signal, c_signal, atol=5e-3)
+    print(f"\n{name}: progress mujoco {c_record['progress']} warp {w_record['progress']}, "
+          f"max |{SIGNAL[name]} difference| {np.abs(w_signal - c_signal).max():.2e}")
+    np.testing.assert_allclose(w_record["progress"], c_record["progress"], atol=1e-3)
+    np.testing.assert_allclose(w_signal, c_signal, atol=1e-4)
     assert w_record["collisions"] == c_record["collisions"]
