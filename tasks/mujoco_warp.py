@@ -116,7 +116,7 @@ class WarpPlanningModel:
                 if part.stop > part.start:
                     target = view[name] if name != "time" else view[name][:, None]
                     target.copy_(start[:, part].repeat(K, 1))
-            view["qacc_warmstart"].zero_()  # as mujoco.rollout's mj_resetData
+            view["qacc_warmstart"].zero_()  # no solver warm start carried over: a rollout starts from its state alone
             view["overflow"].zero_()
             controls = actions.detach().to(torch.float32).transpose(0, 1).reshape(K * B, T, nu)
             out = torch.empty(K * B, T, self._state_size + self._nsensor, device=actions.device)
