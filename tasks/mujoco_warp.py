@@ -26,7 +26,7 @@ import torch
 from torch import Tensor
 
 from torch_proxpi.tasks.mujoco_state import FULL_PHYSICS
-from torch_proxpi.tasks.planning import check_rollout_inputs
+from torch_proxpi.contract.planning import check_rollout_inputs
 
 EXTRA_HINT = 'controller.backend=warp needs MuJoCo Warp: pip install -e ".[warp]"'
 # Overflows that drop contacts or constraints (the solver's iteration limit is not one of them).
