@@ -24,7 +24,7 @@ pytestmark = pytest.mark.integration
 
 B, K, T = 2, 3, 5  # two seeds (two FR3 spheres), a few samples, a short horizon
 # Largest |warp - mujoco| over the horizon, float32 against float64. Measured (FR3, Go2, G1): qpos 5e-7, 5e-6,
-# 7e-7; qvel 5e-6, 3e-4, 3e-5; sensors 3e-7, 5e-6, 4e-4 (the G1's centre-of-mass velocity); about 10x margin.
+# 7e-7; qvel 5e-6, 3e-4, 3e-5; sensors 3e-7, 5e-6, 4e-4; about 10x margin.
 TOLERANCE = {"qpos": 1e-4, "qvel": 5e-3, "sensors": 3e-3}
 COST_RTOL = 1e-4
 
