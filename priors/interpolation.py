@@ -25,8 +25,8 @@ import torch
 from torch import Tensor, nn
 
 from torch_proxpi.contract.task import Scene
-from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.mppi import MPPI
+from torch_proxpi.shift import shift_nominal
 
 # The reference draws its own noise stream, never the draws of the controller under test.
 REFERENCE_SEED_OFFSET = 1_000_003

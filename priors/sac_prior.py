@@ -4,7 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from torch_proxpi.contract.task import Task
-from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
+from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
 from torch_proxpi.priors.sac_checkpoint import load_actor, sac_checkpoint_path
 
 

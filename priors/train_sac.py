@@ -23,8 +23,8 @@ from stable_baselines3.common.monitor import Monitor
 
 from torch_proxpi.contract.task import Task
 from torch_proxpi.priors.checkpoint import CHECKPOINT_DIR
+from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
 from torch_proxpi.priors.goal_env import GoalReachingGymEnv, GoalReward
-from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
 from torch_proxpi.priors.prior_only import evaluate_both_worlds
 from torch_proxpi.priors.sac_checkpoint import save_actor
 from torch_proxpi.priors.sb3_export import actor_from_sb3

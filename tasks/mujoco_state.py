@@ -20,6 +20,9 @@ def full_physics_size(model: mujoco.MjModel) -> int:
 
 
 class StateLayout(Protocol):
+    """Which state vector a task reads of its plant, converted to and from MuJoCo's full physics state
+    (FullPhysicsState, PositionVelocityState); tasks/mujoco_task.py's PhysicsSlices reads pieces of it."""
+
     size: int
 
     def read(self, model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:

@@ -72,7 +72,7 @@ def check_cone(cone: str) -> None:
         raise ValueError(f"cone: expected one of {sorted(CONES)}, got {cone!r}")
 
 
-class StateLayout:
+class PhysicsSlices:
     """Slices of MuJoCo's full physics state vector: (time, qpos, qvel, act, ...)."""
 
     def __init__(self, model: mujoco.MjModel):
@@ -107,7 +107,7 @@ class MujocoTask(Task):
         self.controller_defaults = dict(controller_defaults or {})
         self._models: dict[tuple[Any, PhysicsSettings], mujoco.MjModel] = {}
         probe = self.compile(self.problems([0], ood=False)[0], self.plant)
-        self.layout = StateLayout(probe)
+        self.layout = PhysicsSlices(probe)
         substeps_per_control(probe, self.control_dt)
         substeps_per_control(self.compile(self.problems([0], ood=False)[0], self.planning), self.control_dt)
 

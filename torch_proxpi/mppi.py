@@ -9,10 +9,10 @@ from typing import Callable, Optional, Sequence, Union
 import torch
 from torch import Tensor, nn
 
-from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.noise import Generators, make_noise
 from torch_proxpi.prior_plan import PriorPlan
 from torch_proxpi.schemes import Scheme, Vanilla
+from torch_proxpi.shift import shift_nominal
 from torch_proxpi.validation import check_positive, check_tensor
 from torch_proxpi.weights import effective_sample_size
 

@@ -11,7 +11,7 @@ from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, loa
 from torch_proxpi.priors.flow_matching.model import PlanFlow, condition_features
 from torch_proxpi.tasks.fr3.kinematics import end_effector_pose, fr3_chain
 from torch_proxpi.tasks.fr3.task import FR3ObstacleTask, PoseScene
-from torch_proxpi.tasks.mujoco_task import StateLayout
+from torch_proxpi.tasks.mujoco_task import PhysicsSlices
 
 # The flow draws its own noise stream, never the draws of the controller it feeds.
 FLOW_SEED_OFFSET = 2_000_003
@@ -26,7 +26,7 @@ def plan_condition(q: Tensor, dq: Tensor, goal_position: Tensor, goal_quat: Tens
 class FlowPrior(nn.Module):
     """Each call integrates the flow from fresh noise (one generator per problem, seeded at reset)."""
 
-    def __init__(self, flow: PlanFlow, layout: StateLayout, source_files: tuple[Path, ...] = ()):
+    def __init__(self, flow: PlanFlow, layout: PhysicsSlices, source_files: tuple[Path, ...] = ()):
         super().__init__()
         self.flow = flow.eval()
         self.layout = layout

@@ -7,9 +7,9 @@ from torch_proxpi.app.runner import TaskCost
 from torch_proxpi.contract.planning import TwinPlanningModel
 from torch_proxpi.finetune import (ActionDistillation, ControllerOutput, NominalDistillation, NominalTaskCost,
                                    PriorFineTuner, ThroughController, WeightedObjective)
-from torch_proxpi.horizon import shift_nominal
-from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
+from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
 from torch_proxpi.priors.tanh_gaussian_actor import TanhGaussianActor
+from torch_proxpi.shift import shift_nominal
 from torch_proxpi.tasks.nav2d import Nav2DTask
 from torch_proxpi.tasks.planar_task import PlanarScene
 

@@ -4,8 +4,8 @@ import torch
 from torch import nn
 
 from torch_proxpi import MPPI
-from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
+from torch_proxpi.shift import shift_nominal
 
 T, NU = 4, 2
 

@@ -31,7 +31,7 @@ from torch_proxpi.contract.task import Task
 from torch_proxpi.finetune.losses import THROUGH_CONTROLLER, make_loss
 from torch_proxpi.finetune.through_controller import ThroughController
 from torch_proxpi.finetune.tuner import PriorFineTuner
-from torch_proxpi.priors.horizon import ClosedLoopPolicyPrior
+from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
 from torch_proxpi.priors.prior_only import run_prior_only
 from torch_proxpi.schemes import SCHEMES, Scheme
 

@@ -16,9 +16,9 @@ from torch import Tensor
 
 from torch_proxpi.contract.prior import Prior
 from torch_proxpi.contract.task import Scene
-from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.mppi import MPPI
 from torch_proxpi.prior_plan import plan_of
+from torch_proxpi.shift import shift_nominal
 
 SampleCost = Callable[[Tensor, Tensor], Tensor]  # (state [B, nx], V [B, K, T, nu]) -> S [B, K], no gradient needed
 

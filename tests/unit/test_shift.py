@@ -1,7 +1,7 @@
 import pytest
 import torch
 
-from torch_proxpi.horizon import shift_nominal
+from torch_proxpi.shift import shift_nominal
 
 
 def test_shift_drops_first_step_and_repeats_last():
