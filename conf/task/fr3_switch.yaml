@@ -2,7 +2,7 @@
 # FR3 target switch (paper Sec. IV-E-2, Fig. 4): the arm is commanded the ACT prior's training target,
 # and at switch_time the commanded position switches to one the prior never saw (orientation unchanged).
 # The plant is the hardware FR3Env: the MuJoCo twin by default, the real robot with
-#   task.backend=franky task.robot_host=172.16.0.2      (hardware/README.md: network, real-time kernel)
+#   task.robot=franky task.robot_host=172.16.0.2      (hardware/README.md: network, real-time kernel)
 # One robot per run (seeds: 1 below; more are refused: run seeds as a multirun over seed=). Seed s is the start posture
 # target_reach.sample_start(s), drawn from the distribution the prior's demonstrations start from (seeds
 # 0-49 tune, 1000+ confirm), and seeds the twin's noise (zero by default); on the lock-step twin the
@@ -23,7 +23,8 @@ task:
   target_position: [0.5, 0.0, 0.336]    # [m] flange, the ACT prior's training target
   switch_position: [0.4, 0.35, 0.336]   # [m] flange, the switched command
   goal_quat: [0.0, 0.9238795325112867, 0.3826834323650898, 0.0]   # (w, x, y, z): flange down, both targets
-  backend: twin            # twin | franky (the real FR3 through franky-control, the robot extra)
+  robot: twin              # twin | franky (the real FR3 through franky-control, the robot extra)
+  backend: null            # renamed task.robot; setting it is an error that says so
   robot_host: null         # franky: the FR3's FCI address
   twin:
     realtime: false        # true: paced on wall time, a slow planner misses deadlines as on the robot

@@ -5,7 +5,7 @@ the prior's own evaluation seeds), is commanded the training target (0.5, 0, 0.3
 ``switch_time`` the commanded position switches to (0.4, 0.35, 0.336) m with the orientation unchanged
 (``ood: false``: no switch). Planning is the FR3 obstacle task's (its MuJoCo rollouts, pose cost and start
 posture nominal) without an obstacle; the plant is ``FR3Env`` over the MuJoCo twin or the real robot
-(``backend: franky``), so the same command runs in simulation and in the lab (hardware/README.md).
+(``robot: franky``), so the same command runs in simulation and in the lab (hardware/README.md).
 """
 from __future__ import annotations
 
@@ -38,17 +38,21 @@ class FR3SwitchTask(FR3ObstacleTask):
     def __init__(self, control_dt: float = 0.02, episode_steps: int = 800, ood: bool = True,
                  switch_time: float = 8.3, target_position: Sequence[float] = tuple(target_reach.TARGET_POS),
                  switch_position: Sequence[float] = tuple(target_reach.SWITCH_TARGET_POS),
-                 goal_quat: Sequence[float] = tuple(target_reach.TARGET_QUAT), backend: str = "twin",
+                 goal_quat: Sequence[float] = tuple(target_reach.TARGET_QUAT), robot: str = "twin",
                  robot_host: str | None = None, twin: Mapping[str, Any] | TwinSettings | None = None,
                  franky: Mapping[str, Any] | FrankySettings | None = None, dynamics_factor: float = 1.0,
                  max_stale: float = 0.02,
                  workspace_low: Sequence[float] = Workspace.low, workspace_high: Sequence[float] = Workspace.high,
                  plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
-                 cost: Mapping[str, Any] | None = None, controller_defaults: Mapping[str, Any] | None = None):
-        if backend not in ROBOTS:
-            raise ValueError(f"fr3_switch.backend: expected one of {list(ROBOTS)}, got {backend!r}")
-        if backend == "franky" and not robot_host:
-            raise ValueError("fr3_switch.backend=franky needs the robot's FCI address: task.robot_host=<ip> "
+                 cost: Mapping[str, Any] | None = None, controller_defaults: Mapping[str, Any] | None = None,
+                 backend: str | None = None):
+        if backend is not None:
+            raise ValueError(f"fr3_switch.backend is now fr3_switch.robot (which FR3 the plant is; controller.backend "
+                             f"is the planning model's): set task.robot={backend} instead of task.backend={backend}")
+        if robot not in ROBOTS:
+            raise ValueError(f"fr3_switch.robot: expected one of {list(ROBOTS)}, got {robot!r}")
+        if robot == "franky" and not robot_host:
+            raise ValueError("fr3_switch.robot=franky needs the robot's FCI address: task.robot_host=<ip> "
                              "(e.g. 172.16.0.2; hardware/README.md)")
         for label, position in (("target_position", target_position), ("switch_position", switch_position)):
             try:  # the FR3 task's own check of a fixed command: reachable, above the floor, a unit quaternion
@@ -65,7 +69,7 @@ class FR3SwitchTask(FR3ObstacleTask):
         self.target_position = np.asarray(target_position, dtype=np.float64)
         self.switch_position = np.asarray(switch_position, dtype=np.float64)
         self.goal_quat = np.asarray(goal_quat, dtype=np.float64)
-        self.backend = backend
+        self.robot = robot
         self.robot_host = robot_host
         self.twin = build_params(TwinSettings, twin, "fr3_switch.twin")
         self.franky = build_params(FrankySettings, franky, "fr3_switch.franky")
@@ -86,7 +90,7 @@ class FR3SwitchTask(FR3ObstacleTask):
         return episodes
 
     def make_env(self, seeds: Sequence[int], ood: bool | None = None) -> FR3Env:
-        """FR3Env over the configured backend, its scene the training target switching at ``switch_time``."""
+        """FR3Env over the configured robot, its scene the training target switching at ``switch_time``."""
         if len(seeds) != 1:
             raise ValueError(f"fr3_switch drives one robot: expected seeds=1, got {len(seeds)} seeds (run seeds one "
                              f"after another: -m seed=0,1000)")
@@ -97,7 +101,7 @@ class FR3SwitchTask(FR3ObstacleTask):
         if ood:
             switched = replace(scene, goal_position=scene.goal_position.new_tensor(self.switch_position)[None])
             schedule.append((self.switch_time, switched))
-        robot = open_robot(self.backend, int(seeds[0]), problems[0].qpos, self.twin, self.franky, self.robot_host)
+        robot = open_robot(self.robot, int(seeds[0]), problems[0].qpos, self.twin, self.franky, self.robot_host)
         env = FR3Env(robot, schedule, self.control_dt,
                      start_q=problems[0].qpos, limits=self.limits, workspace=self.workspace, max_stale=self.max_stale)
         env.problems = problems  # what make_planning_model compiles its models from

@@ -53,7 +53,7 @@ def test_a_short_run_records_progress_timing_and_the_path(tmp_path):
     timing = record["plant_info"]
     assert timing["realtime"] is False and timing["planning_hz"] > 0 and timing["missed_deadlines"] == 0
     assert timing["rejected_targets"] == 0 and timing["stop_reason"] is None
-    assert record["config"]["task"]["backend"] == "twin"
+    assert record["config"]["task"]["robot"] == "twin"
     with np.load(out / "diagnostics.npz") as diagnostics:
         assert diagnostics["ee_pos"].shape == (1, 31, 3) and diagnostics["plan_s"].shape == (1, 31)
         assert np.allclose(diagnostics["goal_position"][0], target_reach.SWITCH_TARGET_POS)  # the final scene
@@ -64,8 +64,9 @@ def test_a_short_run_records_progress_timing_and_the_path(tmp_path):
 
 
 @pytest.mark.parametrize("overrides, message", [
-    (["task.backend=unknown"], "fr3_switch.backend: expected one of ['twin', 'franky'], got 'unknown'"),
-    (["task.backend=franky"], "needs the robot's FCI address: task.robot_host="),
+    (["task.robot=unknown"], "fr3_switch.robot: expected one of ['twin', 'franky'], got 'unknown'"),
+    (["task.robot=franky"], "needs the robot's FCI address: task.robot_host="),
+    (["task.backend=franky"], "fr3_switch.backend is now fr3_switch.robot"),
     (["seeds=2"], "fr3_switch drives one robot: expected seeds=1, got 2 seeds"),
 ])
 def test_bad_input_is_one_clear_line(tmp_path, overrides, message):
