@@ -37,8 +37,8 @@ task:
     orientation: 15.0    # per step, per radian of end-effector rotation error
     terminal: 5.0        # extra weight of the last step's pose terms
     velocity: 0.1        # per step, per (rad/s)^2
-    clearance: 0.05      # [m] zone around the obstacle the link distance sensors measure in
-    obstacle: 300.0      # per step and link, times (intrusion / clearance)^2
+    obstacle_zone: 0.05  # [m] zone around the obstacle the link distance sensors measure in (not scenario.clearance)
+    obstacle: 300.0      # per step and link, times (intrusion / obstacle_zone)^2
     collision: 1000.0    # per step and link touching the obstacle
     floor: 1000.0        # per step with the arm on the floor
   controller_defaults:   # Table I

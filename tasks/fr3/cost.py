@@ -1,7 +1,7 @@
 """FR3 planning cost on MuJoCo predictions: full physics state, then the scene's sensors (scene.SENSORS).
 
 Per control step: the end effector's position and orientation errors, a quadratic penalty on each
-link's intrusion into the clearance zone around the obstacle plus a large one on touching it, a
+link's intrusion into the zone around the obstacle (``obstacle_zone``) plus a large one on touching it, a
 large one on touching the floor, and a small joint-velocity term; the pose terms of the horizon's
 last step count ``terminal`` times more.
 """
@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
+from torch_proxpi.tasks.fr3.model_spec import SENSORS
 from torch_proxpi.tasks.fr3.progress import rotation_error
-from torch_proxpi.tasks.fr3.scene import SENSORS
 
 
 @dataclass(frozen=True)
@@ -22,8 +22,8 @@ class FR3CostWeights:
     orientation: float = 15.0  # per step, per radian of end-effector rotation error
     terminal: float = 5.0  # extra weight of the last step's pose terms
     velocity: float = 0.1  # per step, per (rad/s)^2 of joint speed
-    clearance: float = 0.05  # [m] the zone around the obstacle the distance sensors measure in
-    obstacle: float = 300.0  # per step and link, times (intrusion into the zone / clearance)^2
+    obstacle_zone: float = 0.05  # [m] the zone around the obstacle the distance sensors measure in
+    obstacle: float = 300.0  # per step and link, times (intrusion into the zone / obstacle_zone)^2
     collision: float = 1000.0  # per step and link touching the obstacle
     floor: float = 1000.0  # per step with the arm touching the floor
 
@@ -45,6 +45,6 @@ def obstacle_cost(sensors: Tensor, weights: FR3CostWeights) -> Tensor:
     if sensors.shape[-1] <= SENSORS["obstacle_distance"].start:
         return floor
     distance = sensors[..., SENSORS["obstacle_distance"]]
-    intrusion = (weights.clearance - distance).clamp(min=0.0) / weights.clearance
+    intrusion = (weights.obstacle_zone - distance).clamp(min=0.0) / weights.obstacle_zone
     touching = (distance < 0).to(sensors.dtype)
     return floor + (weights.obstacle * intrusion.square() + weights.collision * touching).sum(-1)

@@ -18,8 +18,8 @@ from pathlib import Path
 import mujoco
 import pytorch_kinematics as pk
 import pytorch_kinematics.mjcf as pk_mjcf
-from pytorch_kinematics.transforms import rotation_conversions
 import torch
+from pytorch_kinematics.transforms import rotation_conversions
 from torch import Tensor
 
 from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, JOINTS, fr3_spec

@@ -14,9 +14,9 @@ from functools import cached_property
 import mujoco
 import numpy as np
 
+from torch_proxpi.tasks.fr3.model_spec import Sphere, robot_geoms
 from torch_proxpi.tasks.fr3.reach import ReachProfile, solve_ik
 from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, HOME, LINKS, REACH, SHOULDER, fr3_spec, joint_limits
-from torch_proxpi.tasks.fr3.scene import Sphere, robot_geoms
 
 
 @dataclass(frozen=True)

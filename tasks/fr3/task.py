@@ -20,11 +20,11 @@ from torch_proxpi.contract.task import EpisodeTrace, Scene
 from torch_proxpi.menagerie import menagerie_dir
 from torch_proxpi.tasks.fr3.cost import FR3CostWeights, obstacle_cost, pose_cost
 from torch_proxpi.tasks.fr3.kinematics import fr3_chain
+from torch_proxpi.tasks.fr3.model_spec import TARGET, compose_scene
 from torch_proxpi.tasks.fr3.progress import fr3_progress
 from torch_proxpi.tasks.fr3.reach import ReachProfile
 from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, MENAGERIE_NAME
 from torch_proxpi.tasks.fr3.scenario import FR3Problem, FR3Scenario, ProblemSampler
-from torch_proxpi.tasks.fr3.scene import TARGET, compose_scene
 from torch_proxpi.tasks.mujoco_task import MujocoProblem, MujocoTask
 from torch_proxpi.tasks.params import build_params
 
@@ -88,7 +88,7 @@ class FR3ObstacleTask(MujocoTask):
         return episodes
 
     def build_spec(self, problem: FR3Episode) -> mujoco.MjSpec:
-        return compose_scene(problem.model_key, self.weights.clearance)
+        return compose_scene(problem.model_key, self.weights.obstacle_zone)
 
     def make_scene(self, problems: Sequence[FR3Episode]) -> PoseScene:
         dtype = torch.get_default_dtype()

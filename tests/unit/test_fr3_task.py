@@ -4,7 +4,7 @@ import pytest
 import torch
 
 from torch_proxpi.tasks.fr3 import FR3ObstacleTask
-from torch_proxpi.tasks.fr3.scene import SENSORS, sensor_slices
+from torch_proxpi.tasks.fr3.model_spec import SENSORS, sensor_slices
 from torch_proxpi.tasks.fr3.scenario import FR3Scenario
 
 SEEDS = [0, 1]

@@ -3,8 +3,8 @@ import mujoco
 import numpy as np
 import pytest
 
+from torch_proxpi.tasks.fr3.model_spec import SENSORS, Sphere, compose_scene, sensor_slices
 from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, HOME
-from torch_proxpi.tasks.fr3.scene import SENSORS, Sphere, compose_scene, sensor_slices
 
 CLEARANCE = 0.05
 
@@ -31,7 +31,7 @@ def test_obstacle_compiled_in_place_is_detected(flange):
     assert data.sensordata[SENSORS["obstacle_distance"]].min() < 0
 
 
-def test_distance_sensors_measure_each_link_within_the_clearance(flange):
+def test_distance_sensors_measure_each_link_within_the_obstacle_zone(flange):
     # a sphere under the flange: link7's collision mesh is its nearest link
     for gap, within in ((0.02, True), (0.12, False)):
         model, data = _at_home(Sphere(tuple((flange - [0, 0, 0.05 + gap]).tolist()), 0.05))

@@ -1,4 +1,5 @@
-"""The FR3 scene composed in code: Menagerie's FR3 on its floor, a target marker, and in OOD a sphere.
+"""The FR3 MuJoCo model composed in code (an MjSpec; the episode's command is PoseScene in task.py): Menagerie's FR3 on
+its floor, a target marker, and in OOD a sphere.
 
 MuJoCo precomputes the bounding volumes of static world geoms at compile time, so an obstacle moved
 after compiling would keep its old box and detect no contacts: every seed's model is compiled with its
@@ -10,7 +11,7 @@ Sensors, in this order (the planning cost reads them at each control-step bounda
 * ``ee_pos`` [3], ``ee_quat`` [4]: pose of the end-effector site;
 * ``floor_contact`` [2]: (found, distance) of the arm's deepest contact with the floor;
 * ``obstacle_distance`` [7] (OOD only): signed distance of each link's collision mesh to the sphere,
-  capped at ``clearance`` (a geom-to-geom distance sensor: cheap, where a body-level one would also
+  capped at ``obstacle_zone`` (a geom-to-geom distance sensor: cheap, where a body-level one would also
   measure every visual mesh).
 """
 from __future__ import annotations
@@ -43,7 +44,7 @@ class Sphere:
             raise ValueError(f"Sphere: expected a centre (x, y, z) and a radius > 0, got {self.centre} and {self.radius}")
 
 
-def compose_scene(obstacle: Sphere | None, clearance: float) -> mujoco.MjSpec:
+def compose_scene(obstacle: Sphere | None, obstacle_zone: float) -> mujoco.MjSpec:
     """FR3 + floor + target marker (+ obstacle) with the sensors above, at Menagerie's timestep."""
     spec = fr3_spec("scene")
     _add_target_marker(spec)
@@ -61,7 +62,7 @@ def compose_scene(obstacle: Sphere | None, clearance: float) -> mujoco.MjSpec:
         for link in LINKS:
             spec.add_sensor(name=f"obstacle_distance_{link}", type=mujoco.mjtSensor.mjSENS_GEOMDIST,
                             objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=f"{link}_collision",
-                            reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=OBSTACLE, cutoff=clearance)
+                            reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=OBSTACLE, cutoff=obstacle_zone)
     return spec
 
 
