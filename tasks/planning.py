@@ -21,6 +21,9 @@ def check_backend(task_name: str, backend: str, backends: tuple[str, ...]) -> No
 class TwinPlanningModel:
     """Rolls [B, K, T, nu] control sequences through a torch twin, on the inputs' device and dtype."""
 
+    #: torch ops only, so torch.compile can trace the rollout (``controller.compile=true``)
+    traceable = True
+
     def __init__(self, dynamics: Dynamics, state_dim: int, action_dim: int):
         self.dynamics = dynamics
         self.state_dim = state_dim

@@ -44,7 +44,7 @@ def make_mppi(cfg: DictConfig, task: Task, num_samples: int, sigma: torch.Tensor
     low, high = task.action_bounds()
     return MPPI(horizon=cfg.controller.T, action_dim=task.action_dim, num_samples=num_samples, sigma=sigma,
                 temperature=temperature, scheme=scheme, noise=cfg.controller.noise, noise_knots=cfg.controller.knots,
-                action_low=low, action_high=high, rollout_cost=rollout_cost)
+                action_low=low, action_high=high, rollout_cost=rollout_cost, compile=cfg.controller.compile)
 
 
 def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, task_cost: TaskCost) -> Prior:
@@ -102,8 +102,9 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     model = task.make_planning_model(env, cfg.controller.backend, threads=cfg.threads)
     try:
         scene = env.scene.to(device, dtype)
-        task_cost = TaskCost(task, model, scene)
-        control_cost = TaskCost(task, model, scene, residual=True) if scheme.uses_residual_cost else task_cost
+        task_cost = TaskCost(task, model, scene, compile=cfg.controller.compile)
+        control_cost = (TaskCost(task, model, scene, residual=True, compile=cfg.controller.compile)
+                        if scheme.uses_residual_cost else task_cost)
         task_sigma = torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=dtype)
         prior = build_prior(cfg, task, task_sigma, task_cost).to(device) if scheme.uses_prior else None
         if scheme.needs_log_prob and not has_log_prob(prior):
@@ -171,6 +172,11 @@ def main(cfg: DictConfig) -> float:
     """Returns the mean progress, the objective of Hydra's Optuna sweeper."""
     output_dir = Path(HydraConfig.get().runtime.output_dir)
     try:
+        if cfg.get("paper") is not None:  # +experiment=paper: a driver of the other experiments
+            from torch_proxpi.paper import run_paper
+
+            run_paper(cfg)
+            return 0.0
         record = run(cfg, output_dir)
     except (ValueError, FileNotFoundError, InstantiationException) as error:
         # A config object that refused its arguments: report its own reason, on one line.

@@ -37,6 +37,10 @@ class MPPI(nn.Module):
     the std of each knot, see ``torch_proxpi.noise.SplineNoise``).
     dtype: of the buffers (sigma, bounds, nominal); None follows ``torch.get_default_dtype()``.
     ``.to(dtype)`` / ``.double()`` convert the controller and its scheme's state afterwards.
+    compile: ``torch.compile`` the update around the cost (proposal and clamp; objective, weights,
+    weighted mean and ESS). The noise is drawn eagerly, from the same generators, so a compiled
+    controller draws the same samples as an eager one and agrees with it to float rounding. The
+    first update of each batch shape pays the compilation (seconds on a CPU, a C++ compiler needed).
     """
 
     def __init__(
@@ -53,6 +57,7 @@ class MPPI(nn.Module):
         rollout_cost: Optional[RolloutCost] = None,
         dtype: Optional[torch.dtype] = None,
         noise_knots: Optional[int] = None,
+        compile: bool = False,
     ):
         super().__init__()
         for name, value in (("horizon", horizon), ("action_dim", action_dim), ("num_samples", num_samples)):
@@ -66,6 +71,10 @@ class MPPI(nn.Module):
         self.scheme = scheme if scheme is not None else Vanilla()
         self.noise = make_noise(noise, horizon, noise_knots)
         self.rollout_cost = rollout_cost
+        self.compiled = bool(compile)
+        # Plain functions, not bound methods: torch.compile then guards on their arguments only.
+        self._propose = torch.compile(propose_samples) if self.compiled else propose_samples
+        self._finish = torch.compile(finish_update) if self.compiled else finish_update
 
         self.register_buffer("sigma", self._per_dim("sigma", sigma, dtype))
         if not torch.all(self.sigma > 0):
@@ -101,22 +110,13 @@ class MPPI(nn.Module):
         plan = self._check_prior(prior, batch)
         noise = self.noise.sample(batch, self.num_samples, self.horizon, self.action_dim,
                                   generator, self.sigma.dtype, self.sigma.device)
-        samples = self._clamp(self.scheme.propose(nominal, plan, noise, self.sigma))
+        samples = self._propose(self.scheme, nominal, plan, noise, self.sigma, self.action_low, self.action_high)
         costs = cost_fn(samples)
         if not isinstance(costs, Tensor) or tuple(costs.shape) != (batch, self.num_samples):
             got = tuple(costs.shape) if isinstance(costs, Tensor) else type(costs).__name__
             raise ValueError(f"cost_fn returned {got}, expected a tensor of shape {(batch, self.num_samples)}")
-        objective = self.scheme.objective(costs, samples, plan)
-        update = self.scheme.update(nominal, samples, objective, self.temperature)
-        improved = torch.where(update.all_invalid[:, None, None], nominal, update.nominal)
-        info = {
-            "ess": effective_sample_size(update.weights),
-            "weights": update.weights,
-            "costs": costs,
-            "objective": objective,
-            "samples": samples,
-            "all_invalid": update.all_invalid,
-        }
+        improved, info = self._finish(self.scheme, nominal, plan, samples, costs, self.temperature)
+        info["costs"], info["samples"] = costs, samples
         return improved, info
 
     # ------------------------------------------------------------------ closed loop
@@ -151,9 +151,7 @@ class MPPI(nn.Module):
 
     # ------------------------------------------------------------------ checks
     def _clamp(self, actions: Tensor) -> Tensor:
-        if self.action_low is None and self.action_high is None:
-            return actions
-        return torch.clamp(actions, self.action_low, self.action_high)
+        return clamp_actions(actions, self.action_low, self.action_high)
 
     def _check_nominal(self, nominal: Tensor, batch: Optional[int] = None) -> int:
         check_tensor("nominal", nominal, (batch, self.horizon, self.action_dim), self.sigma.dtype, self.sigma.device)
@@ -175,4 +173,31 @@ class MPPI(nn.Module):
 
     def extra_repr(self) -> str:
         return (f"horizon={self.horizon}, action_dim={self.action_dim}, num_samples={self.num_samples}, "
-                f"temperature={self.temperature}, noise={type(self.noise).__name__}")
+                f"temperature={self.temperature}, noise={type(self.noise).__name__}"
+                + (", compiled" if self.compiled else ""))
+
+
+# The two halves of an update around the cost, as functions of tensors and the scheme, so that
+# ``MPPI(compile=True)`` can hand each to torch.compile whole.
+def clamp_actions(actions: Tensor, low: Optional[Tensor], high: Optional[Tensor]) -> Tensor:
+    if low is None and high is None:
+        return actions
+    return torch.clamp(actions, low, high)
+
+
+def propose_samples(scheme: Scheme, nominal: Tensor, plan: Optional[PriorPlan], noise: Tensor, sigma: Tensor,
+                    low: Optional[Tensor], high: Optional[Tensor]) -> Tensor:
+    """The scheme's samples V [B, K, T, nu] from standard-normal noise, within the action bounds."""
+    return clamp_actions(scheme.propose(nominal, plan, noise, sigma), low, high)
+
+
+def finish_update(scheme: Scheme, nominal: Tensor, plan: Optional[PriorPlan], samples: Tensor, costs: Tensor,
+                  temperature: float) -> tuple[Tensor, dict]:
+    """Costs [B, K] -> (U_next [B, T, nu], info): objective, weights, weighted mean, ESS.
+
+    A problem with no valid sample keeps its nominal."""
+    objective = scheme.objective(costs, samples, plan)
+    update = scheme.update(nominal, samples, objective, temperature)
+    improved = torch.where(update.all_invalid[:, None, None], nominal, update.nominal)
+    return improved, {"ess": effective_sample_size(update.weights), "weights": update.weights,
+                      "objective": objective, "all_invalid": update.all_invalid}

@@ -27,17 +27,26 @@ class TaskCost:
 
     The runner sets ``scene`` to the plant's current scene every control period (it can change
     mid-episode, as in the FR3 target switch). residual: the task's residual cost (Residual-MPPI).
+    compile: ``torch.compile`` the cost, and the rollout too where the model is pure torch (a twin's
+    ``traceable``); a MuJoCo rollout runs in C threads and stays as it is.
     """
 
-    def __init__(self, task: Task, model: PlanningModel, scene: Scene, residual: bool = False):
+    def __init__(self, task: Task, model: PlanningModel, scene: Scene, residual: bool = False,
+                 compile: bool = False):
         cost = task.residual_cost if residual else task.cost
         if cost is None:
             raise ValueError(f"task {task.name!r} has no residual cost (the requirement its prior never saw), "
                              f"which Residual-MPPI scores with")
         self.cost, self.model, self.scene = cost, model, scene
+        rollout = model.rollout if model is not None else None
+        if compile and getattr(model, "traceable", False):
+            self._score = torch.compile(lambda state, samples, scene: cost(state, rollout(state, samples), samples, scene))
+        else:
+            scored = torch.compile(cost) if compile else cost
+            self._score = lambda state, samples, scene: scored(state, rollout(state, samples), samples, scene)
 
     def __call__(self, state: Tensor, samples: Tensor) -> Tensor:
-        return self.cost(state, self.model.rollout(state, samples), samples, self.scene)
+        return self._score(state, samples, self.scene)
 
 
 class Diagnostics:

@@ -6,3 +6,4 @@ lam: ${task.controller_defaults.lam}   # a number, or the task's {default: x, <s
 noise: ${oc.select:task.controller_defaults.noise,gaussian}   # gaussian | single_instance | spline
 knots: ${oc.select:task.controller_defaults.knots,null}       # noise=spline only: knots over the horizon (null: 4, at most T)
 backend: ${oc.select:task.controller_defaults.backend,mujoco}   # planning model: torch (a twin) | mujoco (mujoco.rollout)
+compile: false            # true: torch.compile the update and the cost (and a torch twin's rollout); the first replan compiles
