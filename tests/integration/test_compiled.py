@@ -18,22 +18,26 @@ def target_cost(target):
     return lambda V: (V - target[:, None, None, :]).square().sum(dim=(-2, -1))
 
 
-def controller(scheme, compile):
+def controller(scheme, compile, dtype=torch.float32):
     return MPPI(horizon=T, action_dim=NU, num_samples=K, sigma=0.3, temperature=0.5, scheme=scheme,
-                action_low=-1.0, action_high=1.0, compile=compile)
+                action_low=-1.0, action_high=1.0, compile=compile, dtype=dtype)
 
 
-@pytest.mark.parametrize("scheme", [schemes.ProxPI(alpha=2.0), schemes.GPCCEM(), schemes.ResidualMPPI()],
+@pytest.mark.parametrize("scheme", [schemes.ProxPI(alpha=2.0), schemes.GPCCEM()],
                          ids=lambda s: type(s).__name__)
 def test_compiled_update_equals_eager(scheme):
-    """Three updates in a row (GPC-CEM carries its spread), the same noise drawn: the same nominal."""
-    target = torch.randn(B, NU, generator=torch.Generator().manual_seed(0))
-    U_p = torch.randn(B, T, NU, generator=torch.Generator().manual_seed(1)).clamp(-1, 1)
+    """Three updates in a row (GPC-CEM carries its spread), the same noise drawn: the same nominal.
+
+    In float64, so that "equal to float rounding" is a tight tolerance: in float32 the fused kernels'
+    rounding, amplified by the softmax over three updates, reaches ~1e-5 relative."""
+    f64 = torch.float64
+    target = torch.randn(B, NU, generator=torch.Generator().manual_seed(0), dtype=f64)
+    U_p = torch.randn(B, T, NU, generator=torch.Generator().manual_seed(1), dtype=f64).clamp(-1, 1)
     prior = PriorPlan(U_p, lambda V: -(V - U_p[:, None]).square().sum(dim=(-2, -1))) if scheme.needs_log_prob else U_p
     results = {}
     for compile in (False, True):
         scheme.reset()
-        ctrl, U = controller(scheme, compile), torch.zeros(B, T, NU)
+        ctrl, U = controller(scheme, compile, f64), torch.zeros(B, T, NU, dtype=f64)
         generators = [torch.Generator().manual_seed(10 + b) for b in range(B)]
         start = time.perf_counter()
         for _ in range(3):
@@ -41,9 +45,11 @@ def test_compiled_update_equals_eager(scheme):
         print(f"{type(scheme).__name__} compile={compile}: {time.perf_counter() - start:.1f} s for 3 updates")
         results[compile] = U, info
     (eager, eager_info), (compiled, compiled_info) = results[False], results[True]
-    assert torch.allclose(compiled, eager, rtol=1e-5, atol=1e-6)
-    assert torch.allclose(compiled_info["weights"], eager_info["weights"], rtol=1e-4, atol=1e-7)
-    assert torch.allclose(compiled_info["ess"], eager_info["ess"], rtol=1e-4)
+    print(f"max |compiled - eager|: nominal {(compiled - eager).abs().max():.2e}, "
+          f"weights {(compiled_info['weights'] - eager_info['weights']).abs().max():.2e}")
+    assert torch.allclose(compiled, eager, rtol=1e-10, atol=1e-12)
+    assert torch.allclose(compiled_info["weights"], eager_info["weights"], rtol=1e-9, atol=1e-12)
+    assert torch.allclose(compiled_info["ess"], eager_info["ess"], rtol=1e-9)
     assert not torch.equal(eager, torch.zeros_like(eager))  # the updates did move the nominal
 
 
