@@ -5,9 +5,14 @@ planning model ranks the samples as the plant's 0.002 s physics would.
     python benchmarks/bench_fr3_replan.py [--repeats 50] [--threads 2] [--timesteps 0.002 0.005 0.01 0.02]
 
 Per planning timestep: ms per replan of bare mujoco.rollout, of the planning model (rollout plus
-conversions), of the whole update (prior, sampling, rollout, cost, weights), the share of the update
-spent outside MuJoCo, and replans per second. Then the Spearman rank correlation between the sample
-costs under that timestep and under 0.002 s, over the same samples (1 = the same ranking).
+conversions), of the whole replan as the app runs it (under no_grad: prior, sampling, rollout, cost,
+weights, shift), the share of the replan spent outside MuJoCo, and replans per second. Then where the
+time outside MuJoCo goes: the model's conversions (model - bare), the flow prior's Euler steps, the
+task cost on the predictions, and the controller's own sampling, weights and update (an update on
+costs already computed). Then the Spearman rank correlation between the sample costs under that
+timestep and under 0.002 s, over the same samples (1 = the same ranking).
+
+    --compile: the controller and the cost through torch.compile (controller.compile=true)
 """
 from __future__ import annotations
 
@@ -50,13 +55,15 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--timesteps", type=float, nargs="+", default=[0.002, 0.005, 0.01, 0.02])
     parser.add_argument("--seed", type=int, default=0, help="the OOD problem (its sphere's sensors are on)")
+    parser.add_argument("--compile", action="store_true", help="torch.compile the controller's update and the cost")
     args = parser.parse_args()
     torch.set_num_threads(1)  # torch work is small; the threads go to mujoco.rollout
     reference, costs = None, {}
     print(f"FR3 obstacle, OOD seed {args.seed}, K=32, T=20, {args.threads} rollout threads, torch 1 thread, "
           f"mujoco {mujoco.__version__}")
-    print(f"{'planning dt':>11}{'substeps':>9}{'bare ms':>9}{'model ms':>9}{'update ms':>10}"
-          f"{'outside %':>10}{'replans/s':>10}")
+    header = (f"{'planning dt':>11}{'substeps':>9}{'bare ms':>9}{'model ms':>9}{'update ms':>10}{'outside %':>10}"
+              f"{'replans/s':>10} | outside MuJoCo, ms: {'convert':>7}{'prior':>7}{'cost':>7}{'sampling+weights':>17}")
+    print(header)
     for dt in args.timesteps:
         task, config = fr3_task([f"task.planning.timestep={dt}"])
         d = config["controller_defaults"]
@@ -65,11 +72,11 @@ def main() -> None:
         model = task.make_planning_model(env, "mujoco", threads=args.threads)
         prior = load_flow_prior(task, d["T"])
         prior.reset(1, [args.seed])
-        cost = TaskCost(task, model, env.scene)
+        cost = TaskCost(task, model, env.scene, compile=args.compile)
         low, high = task.action_bounds()
         ctrl = MPPI(horizon=d["T"], action_dim=7, num_samples=d["K"], sigma=d["sigma"], temperature=d["lam"],
                     scheme=schemes.ProxPI(alpha=d["alpha"]), noise=d["noise"], action_low=low, action_high=high,
-                    rollout_cost=cost)
+                    rollout_cost=cost, compile=args.compile)
         ctrl.reset(1, seeds=[0], nominal=task.initial_nominal(state, d["T"]))
         samples = ctrl.improve(lambda v: cost(state, v), ctrl.nominal, prior(state, env.scene),
                                torch.Generator().manual_seed(1))[1]["samples"]
@@ -83,10 +90,19 @@ def main() -> None:
             ctrl.nominal = task.initial_nominal(state, d["T"])
             ctrl(state, prior=prior(state, env.scene))
 
-        update = median_seconds(replan, args.repeats)
+        with torch.no_grad():  # as the app's runner: no autograd graph on the control path
+            update = median_seconds(replan, args.repeats)
+            plan = prior(state, env.scene)
+            predicted = model.rollout(state, samples)
+            scores = cost.cost(state, predicted, samples, env.scene)
+            prior_s = median_seconds(lambda: prior(state, env.scene), args.repeats)
+            cost_s = median_seconds(lambda: cost.cost(state, predicted, samples, env.scene), args.repeats)
+            controller_s = median_seconds(lambda: ctrl.improve(lambda v: scores, ctrl.nominal, plan,
+                                                               ctrl.generators), args.repeats)
         outside = 1 - bare / update
         print(f"{dt:>11.3f}{model.substeps:>9d}{1e3 * bare:>9.1f}{1e3 * through_model:>9.1f}{1e3 * update:>10.1f}"
-              f"{100 * outside:>10.1f}{1 / update:>10.1f}")
+              f"{100 * outside:>10.1f}{1 / update:>10.1f} | {'':>19}{1e3 * (through_model - bare):>7.2f}"
+              f"{1e3 * prior_s:>7.2f}{1e3 * cost_s:>7.2f}{1e3 * controller_s:>17.2f}")
         # the same 32 x 8 sample sets scored under every timestep
         if reference is None:
             generator = torch.Generator().manual_seed(2)

@@ -1,9 +1,16 @@
-"""Time one MPPI update on a cheap torch dynamics, beside pytorch_mppi on the same problem.
+"""Time one MPPI update on a cheap torch dynamics, beside pytorch_mppi on the same problem, in one process.
 
 2D holonomic point robot, state (x, y, yaw), action (v_x, v_y, omega) in the body frame,
-K=64, T=20, nu=3. Prints milliseconds per update and per problem-update.
+K=64, T=20, nu=3. Prints milliseconds per update and per problem-update, for B=1 and B=50 problems
+in one batch, eager and compiled (MPPI(compile=True) and the cost through torch.compile), beside
+pytorch_mppi 0.9.1 (one problem per controller: B=50 is 50 calls) eager and with its dynamics and
+running cost through torch.compile. Both sides score the same running cost of the same dynamics.
 
-    python benchmarks/bench_improve.py [--repeats 200] [--threads 2] [--noise spline]
+    python benchmarks/bench_improve.py [--repeats 200] [--threads 1] [--noise spline] [--cost loop|vectorised]
+
+--cost loop (default) steps the dynamics T times, as pytorch_mppi does; vectorised computes the same
+states with cumulative sums over the horizon (torch_proxpi's cost sees whole sequences, pytorch_mppi's
+a step at a time). Compilation time (the first update) is printed apart; the timed updates follow it.
 """
 from __future__ import annotations
 
@@ -43,53 +50,100 @@ def rollout_cost(state: torch.Tensor, V: torch.Tensor) -> torch.Tensor:
     return total
 
 
+def vectorised_rollout_cost(state: torch.Tensor, V: torch.Tensor) -> torch.Tensor:
+    """rollout_cost without the loop: the yaw is a cumulative sum, then so are the positions."""
+    omega = V[..., 2]
+    yaw_after = state[:, None, None, 2] + DT * omega.cumsum(dim=-1)
+    yaw_before = yaw_after - DT * omega
+    c, s = torch.cos(yaw_before), torch.sin(yaw_before)
+    vx, vy = V[..., 0], V[..., 1]
+    x = state[:, None, None, 0] + DT * (c * vx - s * vy).cumsum(dim=-1)
+    y = state[:, None, None, 1] + DT * (s * vx + c * vy).cumsum(dim=-1)
+    return ((x - GOAL[0]).square() + (y - GOAL[1]).square() + 0.01 * V.square().sum(-1)).sum(-1)
+
+
+COSTS = {"loop": rollout_cost, "vectorised": vectorised_rollout_cost}
+
+
 def seconds_per_call(fn, repeats: int) -> float:
+    """Median of five rounds of ``repeats`` calls (the machine may be shared), after a warm-up."""
     for _ in range(max(3, repeats // 10)):
         fn()
+    rounds = []
+    for _ in range(5):
+        start = time.perf_counter()
+        for _ in range(max(1, repeats // 5)):
+            fn()
+        rounds.append((time.perf_counter() - start) / max(1, repeats // 5))
+    return sorted(rounds)[2]
+
+
+def first_call_seconds(fn) -> float:
     start = time.perf_counter()
-    for _ in range(repeats):
-        fn()
-    return (time.perf_counter() - start) / repeats
+    fn()
+    return time.perf_counter() - start
 
 
-def time_torch_proxpi(batch: int, compiled: bool, repeats: int, noise: str) -> float:
+def time_torch_proxpi(batch: int, compiled: bool, repeats: int, noise: str, cost_name: str) -> tuple[float, float]:
+    """(seconds per update, seconds of the first update: compilation included)."""
     ctrl = MPPI(horizon=T, action_dim=NU, num_samples=K, sigma=0.15, temperature=0.1,
-                scheme=schemes.ProxPI(alpha=2.0), action_low=-1.0, action_high=1.0, noise=noise)
+                scheme=schemes.ProxPI(alpha=2.0), action_low=-1.0, action_high=1.0, noise=noise, compile=compiled)
     state = torch.zeros(batch, 3)
     nominal = torch.zeros(batch, T, NU)
     prior = torch.full((batch, T, NU), 0.3)
     generator = torch.Generator().manual_seed(0)
-    cost = torch.compile(lambda V: rollout_cost(state, V)) if compiled else (lambda V: rollout_cost(state, V))
-    return seconds_per_call(lambda: ctrl.improve(cost, nominal, prior=prior, generator=generator), repeats)
+    scored = torch.compile(COSTS[cost_name]) if compiled else COSTS[cost_name]
+    update = lambda: ctrl.improve(lambda V: scored(state, V), nominal, prior=prior, generator=generator)
+    first = first_call_seconds(update)
+    return seconds_per_call(update, repeats), first
 
 
-def time_pytorch_mppi(repeats: int) -> float:
+def time_pytorch_mppi(compiled: bool, repeats: int) -> tuple[float, float]:
     from pytorch_mppi import MPPI as ReferenceMPPI
 
-    ctrl = ReferenceMPPI(step, running_cost, nx=3, noise_sigma=0.15**2 * torch.eye(NU), num_samples=K,
+    dynamics, cost = (torch.compile(step), torch.compile(running_cost)) if compiled else (step, running_cost)
+    ctrl = ReferenceMPPI(dynamics, cost, nx=3, noise_sigma=0.15**2 * torch.eye(NU), num_samples=K,
                          horizon=T, lambda_=0.1, u_min=-torch.ones(NU), u_max=torch.ones(NU))
     state = torch.zeros(3)
-    return seconds_per_call(lambda: ctrl.command(state), repeats)
+    first = first_call_seconds(lambda: ctrl.command(state))
+    return seconds_per_call(lambda: ctrl.command(state), repeats), first
+
+
+def check_costs_agree() -> None:
+    V = 0.5 * torch.randn(3, K, T, NU, generator=torch.Generator().manual_seed(0))
+    state = torch.randn(3, 3, generator=torch.Generator().manual_seed(1))
+    loop, vectorised = rollout_cost(state, V), vectorised_rollout_cost(state, V)
+    if not torch.allclose(loop, vectorised, rtol=1e-4, atol=1e-3):
+        raise AssertionError(f"the two rollout costs disagree by {(loop - vectorised).abs().max():.3g}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=200)
-    parser.add_argument("--threads", type=int, default=torch.get_num_threads())
+    parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--noise", choices=NOISE_KINDS, default="gaussian", help="torch_proxpi's sampling noise")
+    parser.add_argument("--cost", choices=tuple(COSTS), default="loop", help="torch_proxpi's rollout of the cost")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
+    check_costs_agree()
 
-    reference = time_pytorch_mppi(args.repeats)
-    print(f"K={K} T={T} nu={NU}, torch {torch.__version__}, {args.threads} threads, noise={args.noise}")
-    print(f"{'controller':<34}{'ms/update':>12}{'ms/problem':>12}{'vs ref B=1':>12}")
-    print(f"{'pytorch_mppi.MPPI.command B=1':<34}{1e3 * reference:>12.3f}{1e3 * reference:>12.3f}{1.0:>12.1f}")
+    print(f"K={K} T={T} nu={NU}, torch {torch.__version__}, {args.threads} threads, noise={args.noise}, "
+          f"torch_proxpi cost={args.cost}")
+    print(f"{'controller':<44}{'ms/update':>11}{'ms/problem':>11}{'vs ref B=1':>11}{'first s':>9}")
+    reference = None
+    for compiled in (False, True):
+        seconds, first = time_pytorch_mppi(compiled, args.repeats)
+        reference = seconds if reference is None else reference
+        name = f"pytorch_mppi.MPPI.command {'compiled' if compiled else 'eager'} B=1"
+        print(f"{name:<44}{1e3 * seconds:>11.3f}{1e3 * seconds:>11.3f}{reference / seconds:>11.1f}{first:>9.1f}")
     for compiled in (False, True):
         for batch in (1, 50):
-            seconds = time_torch_proxpi(batch, compiled, args.repeats, args.noise)
+            seconds, first = time_torch_proxpi(batch, compiled, args.repeats, args.noise, args.cost)
             name = f"torch_proxpi ProxPI {'compiled' if compiled else 'eager'} B={batch}"
             per_problem = seconds / batch
-            print(f"{name:<34}{1e3 * seconds:>12.3f}{1e3 * per_problem:>12.3f}{reference / per_problem:>12.1f}")
+            print(f"{name:<44}{1e3 * seconds:>11.3f}{1e3 * per_problem:>11.3f}{reference / per_problem:>11.1f}"
+                  f"{first:>9.1f}")
+    print("vs ref: pytorch_mppi eager's ms per problem over this row's; first s: the first update (compilation)")
 
 
 if __name__ == "__main__":
