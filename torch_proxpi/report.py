@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from torch_proxpi.figures import ess_bars, sweep_figure, trajectory_figure
+from torch_proxpi.report_paper import is_paper_folder, paper_report
 from torch_proxpi.report_data import (Cells, Run, Superseded, by_cell, collect, ess_selection, other_configuration,
                                       sweep_axes, sweep_rows, sweep_series, varying_settings)
 from torch_proxpi.report_names import scheme_label, task_label
@@ -98,6 +99,8 @@ def main(argv: list[str] | None = None) -> int:
     if missing:
         print(f"error: not a folder: {', '.join(missing)}", file=sys.stderr)
         return 2
+    if len(args.dirs) == 1 and is_paper_folder(args.dirs[0]):  # +experiment=paper: one report per part
+        return paper_report(args.dirs[0], args.out or args.dirs[0] / "report", main)
     runs = collect(args.dirs)
     if not runs:
         print(f"error: no valid {RESULTS_NAME} under {', '.join(map(str, args.dirs))}", file=sys.stderr)

@@ -1,0 +1,257 @@
+"""``python -m torch_proxpi +experiment=paper``: every table and figure the project reproduces, in one command.
+
+Hydra sweeps one config space per multirun, and the paper is several (Table III/IV over schemes, Fig. 5
+over K, Fig. 3 over rho, ...). So this driver runs each part's own experiment config as its own
+multirun, one after another, into ``<run dir>/<part>``, on whatever launcher and backend the command
+line names (its overrides are passed on to every part). Before it starts it prints the plan: the runs
+of every part and an estimate of their wall time from a short timing of each platform on this
+machine. A part stopped and started again skips its finished runs (the app's resume), so the whole
+command is resumable. At the end ``python -m torch_proxpi.report <run dir>`` draws every part.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+from hydra import compose
+from hydra.core.hydra_config import HydraConfig
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import DictConfig, OmegaConf
+
+from torch_proxpi.results import RESULTS_NAME, read_results
+
+PLAN_NAME = "paper.json"  # the plan, the estimate and the measured wall time of each part
+# Overrides of the paper command that are its own, not its parts'.
+OWN_OVERRIDES = ("+experiment=", "experiment=", "paper.", "+paper.", "seeds=", "hydra.run.", "hydra.sweep.",
+                 "hydra.job.", "hydra.mode")
+
+
+@dataclass
+class Run:
+    part: str
+    task: str
+    seeds: int
+    K: int
+    steps: int
+
+
+def passed_on_overrides() -> list[str]:
+    """The command line's overrides (backend, launcher, device, ...) that every part gets too."""
+    overrides = HydraConfig.get().overrides
+    return [o for o in [*overrides.hydra, *overrides.task] if not o.startswith(OWN_OVERRIDES)]
+
+
+def part_config(part: str, seeds: Optional[int], extra: list[str]) -> DictConfig:
+    """The composed config of a part's experiment, Hydra's own section included."""
+    overrides = [f"+experiment={part}", *extra] + ([f"seeds={seeds}"] if seeds is not None else [])
+    return compose(config_name="config", overrides=overrides, return_hydra_config=True)
+
+
+def sweep_points(params: DictConfig) -> list[dict[str, str]]:
+    """The cartesian product of a sweeper's ``params`` (``task: nav2d,reach2d``), one dict per run."""
+    parser = OverridesParser.create()
+    axes = []
+    for key, value in params.items():
+        override = parser.parse_override(f"{key}={value}")
+        values = list(override.sweep_string_iterator()) if override.is_sweep_override() else [
+            override.get_value_element_as_str()]
+        axes.append([(key, v) for v in values])
+    return [dict(point) for point in itertools.product(*axes)]
+
+
+def part_seeds(part: str, seeds: int) -> Optional[int]:
+    """The seeds a part runs: the paper's, except where one robot per run is the experiment (Fig. 4)."""
+    return None if part in ONE_ROBOT_PARTS else seeds
+
+
+def plan_part(part: str, seeds: int, extra: list[str], own: list[str] = ()) -> list[Run]:
+    """The runs of a part under the command's overrides ``extra`` and the part's ``own`` (which may name
+    keys of the part's task only, so they join once the task is chosen)."""
+    cfg = part_config(part, part_seeds(part, seeds), extra)
+    points = sweep_points(cfg.hydra.sweeper.params) if cfg.hydra.mode.name == "MULTIRUN" else [{}]
+    per_task: dict[str, DictConfig] = {}
+    runs = []
+    for point in points:
+        task = point.get("task") or OmegaConf.select(cfg, "hydra.runtime.choices.task")
+        if task not in per_task:
+            per_task[task] = part_config(part, part_seeds(part, seeds), [*extra, f"task={task}", *own])
+        run_cfg = per_task[task]
+        runs.append(Run(part, task, int(run_cfg.seeds), int(point.get("controller.K", run_cfg.controller.K)),
+                        int(run_cfg.task.episode_steps)))
+    return runs
+
+
+def launcher_jobs(part: str, seeds: int, extra: list[str]) -> Optional[int]:
+    """How many runs the part's launcher runs at once here (joblib), None for a cluster launcher."""
+    launcher = part_config(part, part_seeds(part, seeds), extra).hydra.launcher
+    if "joblib" not in str(launcher.get("_target_", "")):
+        return None
+    jobs = launcher.get("n_jobs", -1)
+    return os.cpu_count() if jobs is None or jobs < 0 else int(jobs)
+
+
+@dataclass
+class Timing:
+    """Seconds per replan of one platform, t(B, K) = fixed + per_problem * B * K / K0, from two short runs,
+    and the seconds a run spends around its episodes (start-up, building the plant and the prior, writing)."""
+
+    task: str
+    K0: int
+    fixed: float
+    per_problem: float
+    startup: float = 0.0
+
+    def replan_seconds(self, batch: int, samples: int) -> float:
+        return self.fixed + self.per_problem * batch * samples / self.K0
+
+
+def time_platform(task: str, part: str, folder: Path, steps: int, batches: tuple[int, ...], extra: list[str]) -> Timing:
+    """A few replans of ``task`` at each B of ``batches`` (a real run each, through the app); a one-robot
+    platform (the FR3 switch) at B = 1 only."""
+    batches = (1,) if part in ONE_ROBOT_PARTS else tuple(sorted(set(batches)))
+    per_replan, startup, K0 = [], [], None
+    for b in batches:
+        run_dir = folder / f"{task}_B{b}"
+        command = [sys.executable, "-m", "torch_proxpi", f"task={task}", f"seeds={b}", f"task.episode_steps={steps}",
+                   "show_progress=false", "resume=false", f"hydra.run.dir={run_dir}", *timing_overrides(part), *extra]
+        start = time.perf_counter()
+        subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+        record = read_results(run_dir / RESULTS_NAME)
+        per_replan.append(record["wall_s"] / steps)
+        startup.append(time.perf_counter() - start - record["wall_s"])
+        K0 = int(record["K"])
+    if len(batches) == 1:
+        return Timing(task, K0, 0.0, per_replan[0], min(startup))
+    slope = max(0.0, (per_replan[-1] - per_replan[0]) / (batches[-1] - batches[0]))
+    return Timing(task, K0, max(0.0, per_replan[0] - slope * batches[0]), slope, min(startup))
+
+
+def timing_overrides(part: str) -> list[str]:
+    """What a platform's timing run needs from the part that uses it (its prior; the switch's robot count)."""
+    # The switch itself is refused in episodes shorter than its time; it does not change a replan's cost.
+    return ([f"prior={PART_PRIORS[part]}"] if part in PART_PRIORS else []) + (
+        ["task.ood=false"] if part in ONE_ROBOT_PARTS else [])
+
+
+def estimate(runs: list[Run], timings: dict[str, Timing]) -> float:
+    """CPU seconds of ``runs`` here: each run's start-up plus its replans (the plant's steps ride along)."""
+    return sum(timings[r.task].startup + r.steps * timings[r.task].replan_seconds(r.seeds, r.K) for r in runs)
+
+
+def print_plan(plan: dict[str, list[Run]], timings: dict[str, Timing], jobs: dict[str, Optional[int]]) -> dict:
+    rows, total_runs, total_wall = [], 0, 0.0
+    print(f"{'part':<26}{'runs':>6}{'episodes':>9}{'replans':>9}{'CPU min':>9}{'wall min':>9}  launcher")
+    for part, runs in plan.items():
+        cpu = estimate(runs, timings)
+        n = jobs[part]
+        wall = cpu / n if n else None
+        total_runs += len(runs)
+        total_wall += wall or 0.0
+        episodes = sum(r.seeds for r in runs)
+        replans = sum(r.steps for r in runs)
+        rows.append({"part": part, "what": PAPER_PARTS[part], "runs": len(runs), "episodes": episodes,
+                     "replans": replans, "cpu_s": cpu, "wall_s": wall, "jobs": n})
+        print(f"{part:<26}{len(runs):>6}{episodes:>9}{replans:>9}{cpu / 60:>9.1f}"
+              f"{(wall or float('nan')) / 60:>9.1f}  {f'{n} jobs here' if n else 'cluster'}")
+    print(f"{'total':<26}{total_runs:>6}{'':>9}{'':>9}{'':>9}{total_wall / 60:>9.1f}")
+    print("estimate: measured here per platform, a run's start-up + replan time at K0 (fixed + per problem), "
+          "scaled by B x K / K0, times each run's replans; cluster parts: CPU time only")
+    for t in timings.values():
+        print(f"  {t.task:<14} start-up {t.startup:5.1f} s, replan {1e3 * t.fixed:7.1f} ms + "
+              f"{1e3 * t.per_problem:7.1f} ms per problem at K={t.K0}")
+    return {"parts": rows, "runs": total_runs, "estimated_wall_s": total_wall,
+            "timings": {t.task: vars(t) for t in timings.values()}}
+
+
+def run_part(part: str, root: Path, seeds: int, extra: list[str]) -> tuple[float, int]:
+    """(wall seconds, exit status) of the part's multirun; a failed part is recorded and the next one runs."""
+    command = [sys.executable, "-m", "torch_proxpi", f"+experiment={part}", f"hydra.sweep.dir={root / part}", *extra]
+    if (n := part_seeds(part, seeds)) is not None:
+        command.append(f"seeds={n}")
+    print(f"[paper] {part}: {' '.join(command[2:])}", flush=True)
+    start = time.perf_counter()
+    status = subprocess.run(command).returncode
+    if status != 0:
+        print(f"[paper] {part} failed (exit {status}); its finished runs stay, a rerun resumes it", flush=True)
+    return time.perf_counter() - start, status
+
+
+def run_paper(cfg: DictConfig) -> dict:
+    """Plan, estimate, run every part (skipping finished runs), report; returns the plan with measured times."""
+    root = Path(HydraConfig.get().runtime.output_dir)
+    parts = list(cfg.paper.parts)
+    unknown = [p for p in parts if p not in PAPER_PARTS]
+    if unknown:
+        raise ValueError(f"paper.parts: unknown part(s) {unknown}, expected some of {list(PAPER_PARTS)}")
+    extra = passed_on_overrides()
+    own = OmegaConf.to_container(cfg.paper.part_overrides)
+    unknown = [p for p in own if p not in PAPER_PARTS]
+    if unknown:
+        raise ValueError(f"paper.part_overrides: unknown part(s) {unknown}, expected some of {list(PAPER_PARTS)}")
+    extras = {part: [*extra, *own.get(part, [])] for part in parts}
+    plan = {part: plan_part(part, cfg.seeds, extra, own.get(part, [])) for part in parts}
+    jobs = {part: launcher_jobs(part, cfg.seeds, extra) for part in parts}
+    platform_part = {}
+    for part, runs in plan.items():
+        for r in runs:
+            platform_part.setdefault(r.task, part)
+    print(f"[paper] {sum(map(len, plan.values()))} runs in {len(parts)} parts; timing "
+          f"{len(platform_part)} platforms ({cfg.paper.timing_steps} replans at B={list(cfg.paper.timing_batches)})",
+          flush=True)
+    start = time.perf_counter()
+    timings = {task: time_platform(task, part, root / "timing", cfg.paper.timing_steps, tuple(cfg.paper.timing_batches),
+                                   extras[part]) for task, part in platform_part.items()}
+    record = print_plan(plan, timings, jobs)
+    record["timing_wall_s"] = time.perf_counter() - start
+    record["command_overrides"], record["part_overrides"] = extra, own
+    write_record(root, record)
+    if cfg.paper.plan_only:
+        return record
+    for row in record["parts"]:
+        row["measured_wall_s"], row["exit_status"] = run_part(row["part"], root, cfg.seeds, extras[row["part"]])
+        write_record(root, record)
+    record["wall_s"] = time.perf_counter() - start
+    write_record(root, record)
+    subprocess.run([sys.executable, "-m", "torch_proxpi.report", str(root)], check=True)
+    failed = [row["part"] for row in record["parts"] if row["exit_status"] != 0]
+    if failed:
+        raise ValueError(f"paper: part(s) {failed} failed; rerun the same command to resume them")
+    return record
+
+
+def write_record(root: Path, record: dict) -> None:
+    path = root / PLAN_NAME
+    path.write_text(json.dumps(record, indent=1) + "\n")
+
+
+# part -> what of the paper it reproduces; run in this order (cheap, low-DoF parts first)
+PAPER_PARTS = {
+    "id_table": "Table III, nav2d and reach2d rows",
+    "ood_table": "Table IV, nav2d and reach2d rows (and Fig. 8's ESS)",
+    "id_table_heldout": "Table III low-DoF rows on held-out seeds 1000+",
+    "ood_table_heldout": "Table IV low-DoF rows on held-out seeds 1000+",
+    "interp": "Fig. 3, prior interpolation (eq. 28) and the reset statistic",
+    "sensitivity_k": "Fig. 5a, K",
+    "sensitivity_sigma": "Fig. 5b, sigma",
+    "alpha_sweep": "Fig. 6, alpha",
+    "budget": "Fig. 7, every scheme over K",
+    "target_switch": "Fig. 4, FR3 target switch (ACT prior, MuJoCo twin)",
+    "fr3_table": "Tables III and IV, FR3 obstacle rows",
+    "id_table_locomotion": "Table III, Go2 and G1 rows",
+    "ood_table_locomotion": "Table IV, Go2 and G1 rows",
+    "sensitivity_k_locomotion": "Fig. 5a, Go2 and G1",
+    "alpha_sweep_locomotion": "Fig. 6, Go2 alpha",
+    "lambda_sweep_locomotion": "Go2 lambda (beside Fig. 6)",
+    "budget_locomotion": "Fig. 7, Go2 and G1",
+}
+ONE_ROBOT_PARTS = ("target_switch",)
+PART_PRIORS = {"target_switch": "act", "id_table_locomotion": "unitree", "ood_table_locomotion": "unitree",
+               "sensitivity_k_locomotion": "unitree", "alpha_sweep_locomotion": "unitree",
+               "lambda_sweep_locomotion": "unitree", "budget_locomotion": "unitree"}
