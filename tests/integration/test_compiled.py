@@ -5,10 +5,10 @@ import pytest
 import torch
 
 from torch_proxpi import MPPI, PriorPlan, schemes
-from torch_proxpi.runner import TaskCost
-from torch_proxpi.tasks.base import PlanarScene
+from torch_proxpi.app.runner import TaskCost
+from torch_proxpi.contract.planning import TwinPlanningModel
 from torch_proxpi.tasks.nav2d.task import Nav2DTask
-from torch_proxpi.tasks.planning import TwinPlanningModel
+from torch_proxpi.tasks.planar_task import PlanarScene
 
 T, NU, K, B = 8, 3, 32, 4
 pytestmark = pytest.mark.integration  # each compiled graph takes seconds to minutes to build on a CPU

@@ -5,8 +5,8 @@ import pytest
 from hydra import compose, initialize_config_module
 from omegaconf import OmegaConf
 
-from torch_proxpi import paper
-from torch_proxpi.report_paper import paper_report
+from torch_proxpi.app import paper
+from torch_proxpi.report.paper import paper_report
 
 
 @pytest.fixture(scope="module")

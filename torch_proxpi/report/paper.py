@@ -5,7 +5,7 @@ import json
 from pathlib import Path
 from typing import Callable
 
-from torch_proxpi.paper import PLAN_NAME
+from torch_proxpi.app.paper import PLAN_NAME
 
 
 def is_paper_folder(directory: Path) -> bool:

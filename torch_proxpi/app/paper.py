@@ -25,7 +25,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 
-from torch_proxpi.results import RESULTS_NAME, read_results
+from torch_proxpi.app.results import RESULTS_NAME, read_results
 
 PLAN_NAME = "paper.json"  # the plan, the estimate and the measured wall time of each part
 # Overrides of the paper command that are its own, not its parts'.
