@@ -23,7 +23,8 @@ class ControllerSettings:
     [nu] or a scalar tensor); sigma_scale multiplies it into ``sigma``. lam: this scheme's temperature;
     common_lam: the task's vanilla temperature, under which every scheme's samples are also weighted
     (Sec. IV-H) and at which the eq. 28 reference plans. noise, knots, backend: controller.noise / .knots /
-    .backend (the rollout backend of the planning model)."""
+    .backend (the rollout backend of the planning model). compile: controller.compile (torch.compile the
+    update and the cost)."""
 
     scheme: str
     K: int
@@ -35,6 +36,7 @@ class ControllerSettings:
     noise: str
     knots: Optional[int]
     backend: str
+    compile: bool = False
     lam_config: Any = field(default=None, repr=False)  # controller.lam as configured, for other schemes
 
     @classmethod
@@ -44,6 +46,7 @@ class ControllerSettings:
                    task_sigma=torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=torch.get_default_dtype()),
                    sigma_scale=float(c.sigma_scale), lam=temperature_for(c.lam, scheme),
                    common_lam=task.lam_for("vanilla"), noise=c.noise, knots=c.knots, backend=c.backend,
+                   compile=bool(c.get("compile", False)),
                    lam_config=OmegaConf.to_container(c.lam) if OmegaConf.is_config(c.lam) else c.lam)
 
     @property

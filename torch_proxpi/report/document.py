@@ -22,6 +22,7 @@ from torch_proxpi.report.data import (Cells, Run, Superseded, by_cell, collect, 
 from torch_proxpi.report.figures import ess_bars, sweep_figure, trajectory_figure
 from torch_proxpi.report.finetune import finetune_lines
 from torch_proxpi.report.names import scheme_label, task_label
+from torch_proxpi.report.paper import is_paper_folder, paper_report
 from torch_proxpi.report.renders import render_lines
 from torch_proxpi.report.switch import switch_lines
 from torch_proxpi.report.tables import progress_tables, sweep_table
@@ -99,6 +100,8 @@ def main(argv: list[str] | None = None) -> int:
     if missing:
         print(f"error: not a folder: {', '.join(missing)}", file=sys.stderr)
         return 2
+    if len(args.dirs) == 1 and is_paper_folder(args.dirs[0]):  # +experiment=paper: one report per part
+        return paper_report(args.dirs[0], args.out or args.dirs[0] / "report", main)
     runs = collect(args.dirs)
     if not runs:
         print(f"error: no valid {RESULTS_NAME} under {', '.join(map(str, args.dirs))}", file=sys.stderr)
