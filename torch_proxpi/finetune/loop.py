@@ -1,0 +1,208 @@
+"""A training loop that fine-tunes a prior through the controller, with the controller as the teacher.
+
+Every iteration runs the tuning seeds' episodes as one batch in the new (OOD) world while the controller
+plans with the prior, and, with rehearsal, the same seeds in the training (ID) world beside it, in lockstep.
+At every replan the loss of each world's output is mixed ((1 - rehearsal) OOD + rehearsal ID) and the
+optimizer takes one step on the prior's parameters. Every ``eval_every`` iterations a callback scores the
+prior (the app's held-out evaluation); after every iteration the loop writes a checkpoint (prior, optimizer,
+iteration, the learning curve, provenance) and the learning curve as CSV, and ``run`` resumes from the
+checkpoint it finds. Episode noise is seeded from the iteration, so a resumed run continues identically.
+
+Nothing here knows Hydra or the app: the worlds and the evaluation come in as callables.
+"""
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Optional, Sequence
+
+import torch
+from torch import Tensor
+
+from torch_proxpi.contract.prior import Prior
+from torch_proxpi.contract.task import Env, Scene, Task
+from torch_proxpi.finetune.through_controller import ControllerOutput, ThroughController
+from torch_proxpi.finetune.tuner import Loss, trainable_parameters
+from torch_proxpi.mppi import MPPI
+
+SceneSampleCost = Callable[[Tensor, Tensor, Scene], Tensor]  # (state, V [B, K, T, nu], plant's scene) -> S [B, K]
+CHECKPOINT = "checkpoint.pt"
+CURVE = "learning_curve.csv"
+
+
+@dataclass
+class World:
+    """B episodes of one world as one batch: the plants, a controller for them and its sample cost."""
+
+    env: Env
+    controller: MPPI
+    sample_cost: SceneSampleCost
+    close: Callable[[], None] = field(default=lambda: None)
+
+
+WorldFactory = Callable[[list[int], bool], World]  # (seeds, ood) -> the world's episodes
+Evaluate = Callable[[Prior], dict[str, float]]  # the prior -> named scores (held-out seeds), CSV columns
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    iterations: int
+    seeds: tuple[int, ...]  # tuning seeds, all run as one batch per iteration
+    steps: int  # control steps per episode
+    rehearsal: float = 0.0  # weight of the ID episodes' loss; 0: no ID episodes
+    eval_every: int = 1  # evaluate after every this many iterations (and after the last, and before the first)
+    max_grad_norm: Optional[float] = None
+    noise_stride: int = 100_000  # iteration i's episodes draw noise from seeds s + i * noise_stride
+
+    def __post_init__(self):
+        if self.iterations < 1:
+            raise ValueError(f"finetune iterations must be >= 1, got {self.iterations}")
+        if not self.seeds:
+            raise ValueError("finetune seeds: expected at least one tuning seed, got none")
+        if self.steps < 1:
+            raise ValueError(f"finetune steps per episode must be >= 1, got {self.steps}")
+        if not 0.0 <= self.rehearsal < 1.0:
+            raise ValueError(f"finetune rehearsal is the ID episodes' loss weight, expected in [0, 1), got "
+                             f"{self.rehearsal}")
+        if self.eval_every < 1:
+            raise ValueError(f"finetune eval_every must be >= 1, got {self.eval_every}")
+        if self.max_grad_norm is not None and not self.max_grad_norm > 0:
+            raise ValueError(f"max_grad_norm must be > 0 or None, got {self.max_grad_norm}")
+
+
+class _Episodes:
+    """One world's batch in flight: its plants' state and the controller stepping on the prior's plans."""
+
+    def __init__(self, world: World, task: Task, prior: Prior, seeds: Sequence[int]):
+        self.world = world
+        self.scene: Optional[Scene] = None
+        self.stepper = ThroughController(world.controller, prior,
+                                         lambda state, samples: world.sample_cost(state, samples, self.scene))
+        self.dtype, self.device = world.controller.sigma.dtype, world.controller.sigma.device
+        self.state = world.env.reset().to(self.device, self.dtype)
+        self.stepper.reset(len(seeds), seeds, nominal=task.initial_nominal(self.state, world.controller.horizon))
+
+    def replan(self) -> tuple[ControllerOutput, Tensor, Scene]:
+        self.scene = self.world.env.scene.to(self.device, self.dtype)
+        return self.stepper.step(self.state, self.scene), self.state, self.scene
+
+    def execute(self, action: Tensor) -> None:
+        self.state = self.world.env.step(action.to(torch.get_default_dtype()).cpu()).to(self.device, self.dtype)
+
+
+class FineTuneLoop:
+    """Iterations of batched episodes through the controller, one optimizer step per replan.
+
+    directory: where the checkpoint and the learning curve go (None: nowhere, no resume).
+    provenance: stored in the checkpoint as is (what was tuned, from which files, with which settings).
+    """
+
+    def __init__(self, task: Task, prior: Prior, loss: Loss, optimizer: torch.optim.Optimizer, worlds: WorldFactory,
+                 settings: LoopSettings, evaluate: Optional[Evaluate] = None, directory: Optional[Path] = None,
+                 provenance: Optional[dict] = None):
+        self.task, self.prior, self.loss, self.optimizer = task, prior, loss, optimizer
+        self.worlds, self.settings, self.evaluate = worlds, settings, evaluate
+        self.directory = Path(directory) if directory is not None else None
+        self.provenance = provenance or {}
+        self.parameters = trainable_parameters(prior)
+        self.curve: list[dict] = []
+        self.iteration = 0
+
+    def run(self) -> list[dict]:
+        """Train to ``settings.iterations`` (from the checkpoint when there is one); returns the curve's rows."""
+        if not self.resume():
+            self.curve = [{"iteration": 0, **self._scores(0)}]
+            self._save()
+        while self.iteration < self.settings.iterations:
+            self.iteration += 1
+            row = self.train_iteration(self.iteration)
+            self.curve.append({**row, **self._scores(self.iteration)})
+            self._save()
+        return self.curve
+
+    def train_iteration(self, iteration: int) -> dict:
+        """One batch of OOD episodes (and ID ones with rehearsal), one optimizer step per replan."""
+        s = self.settings
+        seeds = [seed + iteration * s.noise_stride for seed in s.seeds]
+        mix = [(True, 1.0 - s.rehearsal)] + ([(False, s.rehearsal)] if s.rehearsal > 0 else [])
+        start, worlds = time.perf_counter(), []
+        losses: dict[bool, list[float]] = {ood: [] for ood, _ in mix}
+        norms = []
+        try:
+            batches = []
+            for ood, weight in mix:
+                worlds.append(self.worlds(list(s.seeds), ood))
+                batches.append((_Episodes(worlds[-1], self.task, self.prior, seeds), ood, weight))
+            for _ in range(s.steps):
+                total, actions = 0.0, []
+                for episodes, ood, weight in batches:
+                    output, state, scene = episodes.replan()
+                    value = self.loss(output, state, scene)
+                    losses[ood].append(float(value.detach()))
+                    total = total + weight * value
+                    actions.append(output.action)
+                if not total.requires_grad:
+                    raise ValueError("the fine-tuning loss does not depend on the prior's parameters under "
+                                     f"{type(batches[0][0].world.controller.scheme).__name__}")
+                self.optimizer.zero_grad(set_to_none=True)
+                total.backward()
+                norms.append(float(torch.nn.utils.clip_grad_norm_(self.parameters, s.max_grad_norm or float("inf"))))
+                self.optimizer.step()
+                for (episodes, _, _), action in zip(batches, actions):
+                    episodes.execute(action)
+        finally:
+            for world in worlds:
+                world.close()
+        row = {"iteration": iteration, "loss": sum(losses[True]) / len(losses[True]),
+               "grad_norm": sum(norms) / len(norms), "train_wall_s": time.perf_counter() - start}
+        if s.rehearsal > 0:
+            row["loss_rehearsal"] = sum(losses[False]) / len(losses[False])
+        return row
+
+    def _scores(self, iteration: int) -> dict:
+        due = iteration == 0 or iteration % self.settings.eval_every == 0 or iteration == self.settings.iterations
+        if self.evaluate is None or not due:
+            return {}
+        start = time.perf_counter()
+        with torch.no_grad():
+            scores = self.evaluate(self.prior)
+        return {**scores, "eval_wall_s": time.perf_counter() - start}
+
+    def resume(self) -> bool:
+        """Load the checkpoint in ``directory`` if there is one: the prior, the optimizer, the curve so far."""
+        if self.directory is None or not (self.directory / CHECKPOINT).is_file():
+            return False
+        checkpoint = torch.load(self.directory / CHECKPOINT, map_location="cpu", weights_only=False)
+        self.prior.load_state_dict(checkpoint["prior"])
+        self.optimizer.load_state_dict(checkpoint["optimizer"])
+        self.iteration, self.curve = checkpoint["iteration"], checkpoint["curve"]
+        return True
+
+    def _save(self) -> None:
+        if self.directory is None:
+            return
+        self.directory.mkdir(parents=True, exist_ok=True)
+        checkpoint = {"prior": self.prior.state_dict(), "optimizer": self.optimizer.state_dict(),
+                      "iteration": self.iteration, "curve": self.curve, "provenance": self.provenance}
+        partial = self.directory / (CHECKPOINT + ".partial")
+        torch.save(checkpoint, partial)
+        partial.replace(self.directory / CHECKPOINT)  # a run killed mid-write keeps the previous checkpoint
+        write_curve(self.curve, self.directory / CURVE)
+
+
+def write_curve(rows: list[dict], path: Path) -> None:
+    """One CSV row per iteration (0: before tuning); columns absent from a row (not evaluated) are empty."""
+    columns = list(dict.fromkeys(key for row in rows for key in row))
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def read_curve(path: Path) -> list[dict[str, Optional[float]]]:
+    """The rows write_curve wrote, numbers as floats, empty cells as None."""
+    with Path(path).open(newline="") as handle:
+        return [{key: float(value) if value != "" else None for key, value in row.items()}
+                for row in csv.DictReader(handle)]
