@@ -1,71 +1,74 @@
 """torch_proxpi inside your own training loop: no Hydra, batched environments, GPU if present.
 
-ProxPI controls B nav2d robots at once (the OOD world: a cylinder the SAC prior never saw) and the prior
-is fine-tuned online through the controller: the loss is the task cost of ProxPI's improved plan on the
-differentiable twin, and its gradient reaches the prior's weights through ProxPI's sample weights only
-(the sample costs are constants, so they could as well come from MuJoCo). Afterwards the tuned prior
-controls the same robots under torch.no_grad(), where nothing is recorded.
+ProxPI controls B nav2d robots at once in the OOD world (a cylinder the SAC prior never saw) and
+FineTuneLoop fine-tunes the prior through it: every iteration runs the B episodes as one batch (and,
+with --rehearsal, the same seeds in the obstacle-free training world beside them) and takes one Adam
+step per replan on the loss of the controller's output. Every iteration the prior alone is scored on
+held-out seeds (1000+); the checkpoint and learning_curve.csv go to --out, and a rerun resumes there.
 
-    python examples/learning_loop.py --episodes 2 --robots 16
+    python examples/learning_loop.py --iterations 3 --robots 16 --loss distill_nominal --rehearsal 0.3
 """
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import torch
 
 from torch_proxpi import MPPI, schemes
-from torch_proxpi.finetune import NominalTaskCost, PriorFineTuner, ThroughController
+from torch_proxpi.finetune import FineTuneLoop, LoopSettings, World
+from torch_proxpi.finetune.losses import LOSSES, make_loss
 from torch_proxpi.priors import load_sac_prior
+from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
+from torch_proxpi.priors.prior_only import run_prior_only
 from torch_proxpi.tasks.nav2d import Nav2DTask
 
-
-def run_episode(task, controller, prior, optimizer, seeds, steps, device):
-    """One batch of episodes, one replan (and, with autograd on, one prior update) per control step."""
-    env = task.make_env(seeds)  # B MuJoCo plants stepped together, one per seed
-    model = task.make_planning_model(env, "torch")  # the exact torch twin: any device, differentiable
-
-    def sample_cost(state, samples):  # (state [B, nx], V [B, K, T, nu]) -> S [B, K]
-        return task.cost(state, model.rollout(state, samples), samples, env.scene.to(device))
-
-    tuner = PriorFineTuner(ThroughController(controller, prior, sample_cost), NominalTaskCost(task), optimizer)
-    tuner.stepper.reset(len(seeds), seeds)  # the controller's zero nominal and per-seed noise
-    state, losses = env.reset().to(device), []
-    for _ in range(steps):
-        step = tuner.step(state, env.scene.to(device))
-        losses.append(step.loss)
-        state = env.step(step.action.cpu()).to(device)
-    progress = task.progress(env.trace(), env.scene)
-    env.close()
-    return float(progress.mean()), int(env.collided().sum()), sum(losses) / len(losses)
+HORIZON = 20
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=int, default=2)
+    parser.add_argument("--iterations", type=int, default=3)
     parser.add_argument("--robots", type=int, default=16, help="episodes run as one batch")
     parser.add_argument("--steps", type=int, default=None, help="control steps per episode (default: the task's)")
+    parser.add_argument("--loss", choices=sorted(LOSSES), default="distill_nominal")
+    parser.add_argument("--rehearsal", type=float, default=0.3, help="weight of the ID episodes' loss")
+    parser.add_argument("--out", type=Path, default=Path("outputs/learning_loop"))
     args = parser.parse_args()
     torch.set_num_threads(1)
     device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
 
-    task = Nav2DTask(ood=True)
-    steps = args.steps or task.episode_steps
-    horizon = 20
-    prior = load_sac_prior(task, horizon=horizon).to(device)  # an nn.Module: U_p [B, T, nu] from the state
+    task = Nav2DTask(episode_steps=args.steps) if args.steps else Nav2DTask()
+    prior = load_sac_prior(task, horizon=HORIZON).to(device)  # an nn.Module: U_p [B, T, nu] from the state
     low, high = task.action_bounds()
-    controller = MPPI(horizon=horizon, action_dim=task.action_dim, num_samples=64, sigma=0.15, temperature=0.1,
-                      scheme=schemes.ProxPI(alpha=2.0), action_low=low, action_high=high).to(device)
-    optimizer = torch.optim.Adam(prior.parameters(), lr=1e-3)
 
-    seeds = list(range(args.robots))
-    for episode in range(args.episodes):
-        progress, collisions, loss = run_episode(task, controller, prior, optimizer, seeds, steps, device)
-        print(f"episode {episode}: ProxPI progress {progress:.3f}, {collisions} collisions, mean loss {loss:.3f}")
-    with torch.no_grad():  # control only: no graph, no update
-        progress, collisions, _ = run_episode(task, controller, prior, optimizer, [1000 + s for s in seeds], steps,
-                                             device)
-    print(f"held-out seeds, tuned prior, no_grad: ProxPI progress {progress:.3f}, {collisions} collisions ({device})")
+    def world(seeds, ood):  # B plants of one world, a controller for them, its sample cost (no gradient needed)
+        env = task.make_env(seeds, ood=ood)
+        model = task.make_planning_model(env, "torch")  # the exact torch twin (or "mujoco": constants either way)
+        controller = MPPI(horizon=HORIZON, action_dim=task.action_dim, num_samples=64, sigma=0.15, temperature=0.1,
+                          scheme=schemes.ProxPI(alpha=2.0), action_low=low, action_high=high).to(device)
+        return World(env, controller, lambda state, V, scene: task.cost(state, model.rollout(state, V), V, scene),
+                     close=lambda: (model.close(), env.close()))
+
+    held_out = [1000 + s for s in range(args.robots)]
+    alone = ClosedLoopPolicyPrior(prior.policy, prior.dynamics, prior.observation, 1)  # the prior's first step only
+
+    def evaluate(_prior):  # progress of the prior alone (no MPPI) on held-out placements, in both worlds
+        alone.cpu()
+        scores = {f"prior_alone_{'ood' if ood else 'id'}": float(run_prior_only(task, alone, held_out, ood).progress.mean())
+                  for ood in (False, True)}
+        prior.to(device)
+        return scores
+
+    settings = LoopSettings(iterations=args.iterations, seeds=tuple(range(args.robots)), steps=task.episode_steps,
+                            rehearsal=args.rehearsal)
+    loop = FineTuneLoop(task, prior, make_loss(args.loss, task), torch.optim.Adam(prior.parameters(), lr=3e-3),
+                        world, settings, evaluate, args.out, provenance={"example": "learning_loop.py"})
+    for row in loop.run():
+        loss = f"loss {row['loss']:.4f}, " if "loss" in row else ""
+        print(f"iteration {row['iteration']}: {loss}held-out prior alone ID {row['prior_alone_id']:.3f}, "
+              f"OOD {row['prior_alone_ood']:.3f}")
+    print(f"learning curve: {args.out / 'learning_curve.csv'} ({device})")
 
 
 if __name__ == "__main__":

@@ -1,9 +1,10 @@
 # @package _global_
-# Fine-tune the obstacle-unaware SAC prior online through ProxPI on the OOD world, then score it alone and
-# under ProxPI and warm-start, in and out of distribution, on the tuning seeds and on confirmation seeds.
+# Fine-tune the learned prior through ProxPI on the OOD world (the controller as the teacher), then score it alone
+# and under ProxPI and warm-start, in and out of distribution, on the tuning seeds and on held-out seeds.
 #   python -m torch_proxpi +experiment=finetune task=nav2d        (and task=reach2d)
-# results.json: finetune.prior_alone_{id,ood}_{before,after} (tuning seeds), finetune.confirm (seeds 1000+),
-# finetune.before / finetune.after.<loss> (every score), finetune.history (loss per replan); finetune.png/.pdf.
+# results.json: finetune.prior_alone_{id,ood}_{before,after} (held-out seeds confirm_seed..), finetune.tune (tuning
+# seeds), finetune.before / finetune.after (every score), finetune.curve; learning_curve.csv and checkpoint.pt in the
+# run's folder (an interrupted run resumes from it); finetune.png/.pdf from python -m torch_proxpi.report.
 defaults:
   - override /scheme: proxpi
 task:
@@ -12,18 +13,20 @@ seeds: 50
 show_progress: false
 diagnostics: false
 finetune:
-  # The first is the headline; the others are baselines that take the controller's output as a constant label.
   #   task_cost: S(U_next) on the torch twin, its gradient through ProxPI's weights to the prior
   #   weighted_objective: sum_k w_k (S_k + alpha ||V_k - U_p||^2), a gradient path through the weights that
-  #                needs no twin (the S_k are constants): tasks planned on MuJoCo, e.g.
-  #                finetune.losses=[weighted_objective,distill_actions]
-  #   distill_actions: ||U_p[:, 0] - executed action||^2      distill_nominal: ||U_p - U_next||^2
-  losses: [task_cost, distill_actions]   # add distill_nominal for the same label without the gradient path
-  episodes: 2            # online: one Adam step per replan, the run's seeds as one batch
+  #                needs no twin (the S_k are constants): tasks planned on MuJoCo
+  #   distill_nominal: ||U_p - U_next||^2, the standard baseline (supervised distillation onto the improved plan)
+  #   distill_actions: ||U_p[:, 0] - executed action||^2 (behaviour cloning of the executed actions)
+  loss: task_cost
+  iterations: 4          # each: the tuning seeds' OOD episodes as one batch, one Adam step per replan
+  eval_every: 2          # held-out evaluation (prior alone, the run's scheme with it) every this many iterations
+  rehearsal: 0.0         # weight of the ID episodes' loss run beside the OOD ones (0: none)
   learning_rate: 1.0e-3
   max_grad_norm: null
-  compare: [warmstart]   # scored with the prior beside the run's scheme
-  confirm_seed: 1000     # confirmation seeds: confirm_seed .. confirm_seed + seeds - 1
+  compare: [warmstart]   # scored with the prior beside the run's scheme, before and after
+  confirm_seed: 1000     # held-out seeds: confirm_seed .. confirm_seed + confirm_seeds - 1
+  confirm_seeds: null    # null: as many as the tuning seeds
 hydra:
   run:
     dir: outputs/finetune/${hydra:runtime.choices.task}

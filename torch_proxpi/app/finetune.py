@@ -1,23 +1,27 @@
-"""``python -m torch_proxpi +experiment=finetune task=nav2d``: fine-tune the prior online, score before and after.
+"""``python -m torch_proxpi +experiment=finetune task=nav2d``: fine-tune the prior through the controller.
 
 One run: the learned prior is scored alone (no MPPI) and under each compared scheme, in and out of
-distribution, on the tuning seeds and on confirmation seeds; then, for every configured loss, a copy
-of it is fine-tuned online over a few OOD episodes on the tuning seeds while the run's scheme (ProxPI)
-controls, and scored again. The first loss is the headline (its numbers go to ``finetune.prior_alone_*``
-and to the record's top-level progress); the others (distillation without gradients through the
-controller) measure what the gradient path adds.
+distribution, on the tuning seeds and on held-out (confirmation) seeds; then FineTuneLoop trains it for
+``finetune.iterations`` iterations of OOD episodes on the tuning seeds (with ``finetune.rehearsal`` of ID
+ones) while the run's scheme controls, in the loop evaluation runs (the task's initial nominal, Table I
+settings), scoring the prior alone and the run's scheme with it on the held-out seeds every
+``finetune.eval_every`` iterations (learning_curve.csv); then it is scored again. The headline
+``finetune.prior_alone_{id,ood}_{before,after}`` is on the held-out seeds, ``finetune.tune`` on the tuning ones.
+The run's folder keeps the checkpoint; an interrupted run resumes from it.
 """
 from __future__ import annotations
 
 import copy
+import json
 import time
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 from torch_proxpi import __version__
 from torch_proxpi.app.build import build_scheme, learned_prior_config, make_mppi, resolve_device
@@ -29,15 +33,13 @@ from torch_proxpi.app.settings import ControllerSettings
 from torch_proxpi.contract.prior import Prior
 from torch_proxpi.contract.task import Task
 from torch_proxpi.finetune.losses import THROUGH_CONTROLLER, make_loss
-from torch_proxpi.finetune.through_controller import ThroughController
-from torch_proxpi.finetune.tuner import PriorFineTuner
+from torch_proxpi.finetune.loop import CHECKPOINT, CURVE, FineTuneLoop, LoopSettings, World
+from torch_proxpi.finetune.tuner import trainable_parameters
 from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
 from torch_proxpi.priors.prior_only import run_prior_only
 from torch_proxpi.schemes import SCHEMES, Scheme
 
 SPLITS = (("id", False), ("ood", True))
-# Seeds of a tuning episode beyond the first are offset by this much, so each episode draws fresh noise.
-EPISODE_NOISE_STRIDE = 100_000
 
 
 def prior_alone_view(prior: Prior) -> Prior:
@@ -100,51 +102,58 @@ class Evaluation:
             env.close()
 
 
-def tune(cfg: DictConfig, task: Task, settings: ControllerSettings, prior: Prior, loss_name: str, seeds: list[int],
-         device: torch.device) -> dict:
-    """Online fine-tuning over ``finetune.episodes`` OOD episodes of ``seeds``: one optimizer step per replan."""
-    ft = cfg.finetune
+def compared_schemes(cfg: DictConfig, settings: ControllerSettings, scheme_name: str, compare) -> dict[str, Scheme]:
+    """The run's scheme and each compared one, built from its own config (conf/scheme/<name>.yaml) resolved
+    against this run's: the task's Table I values (alpha), as a run with scheme=<name> would get them."""
+    schemes = {scheme_name: build_scheme(cfg.scheme, settings)}
+    for name in compare:
+        path = resources.files("torch_proxpi.conf") / "scheme" / f"{name}.yaml"
+        if name not in SCHEMES or not path.is_file():
+            raise ValueError(f"finetune.compare: expected scheme names of conf/scheme ({sorted(SCHEMES)}), got {name!r}")
+        run = copy.deepcopy(cfg)
+        with open_dict(run):
+            run.scheme = OmegaConf.create(path.read_text())
+        schemes[name] = build_scheme(run.scheme, settings.for_scheme(name))
+    return schemes
+
+
+def world_factory(cfg: DictConfig, task: Task, settings: ControllerSettings, scheme: Scheme, device: torch.device):
+    """(seeds, ood) -> the plants of those seeds and the run's controller for them, as evaluation builds them."""
     dtype = torch.get_default_dtype()
-    scheme = build_scheme(cfg.scheme, settings)
-    optimizer = torch.optim.Adam([p for p in prior.parameters() if p.requires_grad], lr=ft.learning_rate)
-    loss = make_loss(loss_name, task)
-    history = {"loss": [], "grad_norm": [], "progress": []}
-    prior.to(device)
-    for episode in range(ft.episodes):
-        env = task.make_env(seeds, ood=True)
+
+    def make(seeds: list[int], ood: bool) -> World:
+        env = task.make_env(seeds, ood=ood)
         model = task.make_planning_model(env, settings.backend, threads=cfg.threads)
-        try:
-            cost = TaskCost(task, model, env.scene.to(device, dtype))
-            controller = make_mppi(settings, task, cost, scheme).to(device)
-            tuner = PriorFineTuner(ThroughController(controller, prior, cost), loss, optimizer, ft.max_grad_norm)
-            tuner.stepper.reset(len(seeds), [s + EPISODE_NOISE_STRIDE * episode for s in seeds])
-            state = env.reset().to(device, dtype)
-            for _ in range(task.episode_steps):
-                scene = env.scene.to(device, dtype)
-                cost.scene = scene
-                step = tuner.step(state, scene)
-                history["loss"].append(step.loss)
-                history["grad_norm"].append(step.grad_norm)
-                state = env.step(step.action.to(torch.get_default_dtype()).cpu()).to(device, dtype)
-            history["progress"].append(float(task.progress(env.trace(), env.scene).mean()))
-        finally:
+        cost = TaskCost(task, model, env.scene.to(device, dtype))
+        controller = make_mppi(settings, task, cost, scheme).to(device)
+
+        def sample_cost(state, samples, scene):
+            cost.scene = scene
+            return cost(state, samples)
+
+        def close():
             model.close()
             env.close()
-    return history
+        return World(env, controller, sample_cost, close)
+    return make
+
+
+def curve_scores(evaluation: "Evaluation"):
+    """The learning curve's evaluation: the prior alone and the run's scheme with it, both splits, held-out seeds."""
+    def scores(prior: Prior) -> dict[str, float]:
+        result = evaluation(prior)["confirm"]
+        return {f"{who}_{split}": result[who][split]["progress_mean"] for who in result for split, _ in SPLITS}
+    return scores
 
 
 def headline_keys(before: dict, after: dict) -> dict:
-    """finetune.prior_alone_{id,ood}_{before,after}: mean prior-alone progress."""
+    """prior_alone_{id,ood}_{before,after}: mean prior-alone progress."""
     return {f"prior_alone_{split}_{when}": scores["prior_alone"][split]["progress_mean"]
             for when, scores in (("before", before), ("after", after)) for split, _ in SPLITS}
 
 
 def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     ft = cfg.finetune
-    if not ft.losses:
-        raise ValueError("finetune.losses: expected at least one loss, got none")
-    if ft.episodes < 1:
-        raise ValueError(f"finetune.episodes must be >= 1, got {ft.episodes}")
     device = resolve_device(cfg.device)
     choices = HydraConfig.get().runtime.choices
     scheme_name = choices.scheme
@@ -152,40 +161,47 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     if cfg.prior.get("rho") is not None:
         raise ValueError("finetune tunes the learned prior itself: prior.rho (the interpolation of eq. 28) must be null")
     settings = ControllerSettings.resolve(cfg, task, scheme_name)
-    base_prior = instantiate(learned_prior_config(cfg.prior), task=task, horizon=settings.T)
+    prior = instantiate(learned_prior_config(cfg.prior), task=task, horizon=settings.T).to(device)
     tune_seeds = list(range(cfg.seed, cfg.seed + cfg.seeds))
-    confirm_seeds = list(range(ft.confirm_seed, ft.confirm_seed + cfg.seeds))
+    confirm_seeds = list(range(ft.confirm_seed, ft.confirm_seed + (ft.confirm_seeds or cfg.seeds)))
     if set(tune_seeds) & set(confirm_seeds):
         raise ValueError(f"finetune.confirm_seed={ft.confirm_seed}: the confirmation seeds overlap the tuning "
                          f"seeds {cfg.seed}..{cfg.seed + cfg.seeds - 1}")
-    compared = {scheme_name: build_scheme(cfg.scheme, settings), **{name: SCHEMES[name]() for name in ft.compare}}
+    compared = compared_schemes(cfg, settings, scheme_name, ft.compare)
     evaluate = Evaluation(cfg, task, settings, compared, {"tune": tune_seeds, "confirm": confirm_seeds}, device)
+    loop_settings = LoopSettings(iterations=ft.iterations, seeds=tuple(tune_seeds), steps=task.episode_steps,
+                                 rehearsal=ft.rehearsal, eval_every=ft.eval_every, max_grad_norm=ft.max_grad_norm)
+    optimizer = torch.optim.Adam(trainable_parameters(prior), lr=ft.learning_rate)
+    provenance = {**run_identity(cfg), "files_sha256": file_hashes([*task.source_files, *prior.source_files]),
+                  "git": git_commit(PACKAGE_DIR)}
+    curve_evaluation = Evaluation(cfg, task, settings, {scheme_name: compared[scheme_name]},
+                                  {"confirm": confirm_seeds}, device)
+    loop = FineTuneLoop(task, prior, make_loss(ft.loss, task), optimizer,
+                        world_factory(cfg, task, settings, compared[scheme_name], device), loop_settings,
+                        curve_scores(curve_evaluation), output_dir, provenance)
 
     start = time.perf_counter()
-    before = evaluate(base_prior)
-    after, histories = {}, {}
-    for loss_name in ft.losses:
-        prior = copy.deepcopy(base_prior)
-        tick = time.perf_counter()
-        histories[loss_name] = tune(cfg, task, settings, prior, loss_name, tune_seeds, device)
-        histories[loss_name]["wall_s"] = time.perf_counter() - tick
-        after[loss_name] = evaluate(prior)
+    before = evaluate(prior) if not loop.resume() else read_results_before(output_dir)
+    write_before(output_dir, before)
+    tick = time.perf_counter()
+    curve = loop.run()
+    tune_wall = time.perf_counter() - tick
+    after = evaluate(prior)
     wall = time.perf_counter() - start
 
-    headline = ft.losses[0]
-    result = after[headline]["tune"][scheme_name]["ood"]
+    result = after["confirm"][scheme_name]["ood"]
     finetune = {
-        "loss": headline, "losses": list(ft.losses), "through_controller": [n for n in ft.losses if n in THROUGH_CONTROLLER],
-        "scheme": scheme_name, "compare": list(ft.compare), "episodes": ft.episodes, "learning_rate": ft.learning_rate,
-        "max_grad_norm": ft.max_grad_norm, "tune_seeds": [tune_seeds[0], tune_seeds[-1]],
-        "confirm_seeds": [confirm_seeds[0], confirm_seeds[-1]],
-        **headline_keys(before["tune"], after[headline]["tune"]),
-        "confirm": headline_keys(before["confirm"], after[headline]["confirm"]),
-        "before": before, "after": after, "history": histories,
+        "loss": ft.loss, "through_controller": ft.loss in THROUGH_CONTROLLER, "scheme": scheme_name,
+        "compare": list(ft.compare), "iterations": ft.iterations, "eval_every": ft.eval_every,
+        "rehearsal": ft.rehearsal, "learning_rate": ft.learning_rate, "max_grad_norm": ft.max_grad_norm,
+        "tune_seeds": [tune_seeds[0], tune_seeds[-1]], "confirm_seeds": [confirm_seeds[0], confirm_seeds[-1]],
+        **headline_keys(before["confirm"], after["confirm"]),  # held-out seeds: the headline
+        "tune": headline_keys(before["tune"], after["tune"]),
+        "before": before, "after": after, "curve": curve, "curve_file": CURVE, "tune_wall_s": tune_wall,
     }
     record = {
-        "task": choices.task, "ood": True, "scheme": scheme_name, "prior": f"{choices.prior}+finetune:{headline}",
-        "seeds": cfg.seeds, "seed": cfg.seed, "K": settings.K, "T": settings.T,
+        "task": choices.task, "ood": True, "scheme": scheme_name, "prior": f"{choices.prior}+finetune:{ft.loss}",
+        "seeds": len(confirm_seeds), "seed": ft.confirm_seed, "K": settings.K, "T": settings.T,
         "sigma_scale": settings.sigma_scale, "lam": settings.lam,
         "alpha": getattr(compared[scheme_name], "alpha", None), "rho": None,
         "progress": result["progress"], "progress_mean": result["progress_mean"],
@@ -194,7 +210,23 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
         "control_steps_per_s": None, "device": str(device), "backend": settings.backend,
         "version": __version__, "finetune": finetune,
     }
-    record.update(run_identity(cfg), files_sha256=file_hashes([*task.source_files, *base_prior.source_files]),
-                  git=git_commit(PACKAGE_DIR), code=code_identity())
+    record.update(run_identity(cfg), files_sha256=provenance["files_sha256"], git=provenance["git"],
+                  code=code_identity())
     write_results(output_dir, record)  # its figure: python -m torch_proxpi.report (report/finetune.py)
     return record
+
+
+BEFORE = "finetune_before.json"
+
+
+def write_before(output_dir: Path, before: dict) -> None:
+    """The scores of the untuned prior, kept beside the checkpoint so that a resumed run need not rescore it."""
+    (output_dir / BEFORE).write_text(json.dumps(before))
+
+
+def read_results_before(output_dir: Path) -> dict:
+    path = output_dir / BEFORE
+    if not path.is_file():
+        raise ValueError(f"{output_dir} holds a fine-tuning checkpoint but not {BEFORE}, the untuned prior's "
+                         f"scores: delete {output_dir / CHECKPOINT} to start over")
+    return json.loads(path.read_text())

@@ -1,56 +1,74 @@
-"""The fine-tuning experiment's figure (finetune.png): progress before and after each loss, and the loss while tuning."""
+"""The fine-tuning experiment's figure (finetune.png): before and after, and the learning curve (learning_curve.csv)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
+from torch_proxpi.finetune.loop import read_curve
 from torch_proxpi.report.data import Run
 from torch_proxpi.report.figures import pyplot, save_figure
 from torch_proxpi.report.names import scheme_label, task_label
 
-LOSS_LABEL = {"task_cost": "gradient through ProxPI (task cost of $U_{next}$)",
+LOSS_LABEL = {"task_cost": "task cost of $U_{next}$ (gradient through ProxPI)",
+              "weighted_objective": "weighted objective (gradient through ProxPI's weights)",
               "distill_actions": "distillation of executed actions",
-              "distill_nominal": "distillation of $U_{next}$ (no gradient through ProxPI)"}
+              "distill_nominal": "distillation of $U_{next}$"}
 
 
-def finetune_figure(record: dict, path: Path) -> Path:
-    """Three panels: (a) the prior alone, (b) each scheme with the prior, per split and condition, on the
-    tuning and confirmation seeds; (c) the fine-tuning loss per replan, each loss scaled by its first value."""
+def _bars(ax, ft: dict, names: list[tuple[str, str]]) -> None:
+    """Before and after, each a (tuning, held-out) pair of bars per (who, split)."""
+    width, x = 0.2, np.arange(len(names))
+    for i, (condition, scores) in enumerate((("before", ft["before"]), ("after", ft["after"]))):
+        for j, (seeds, hatch, alpha) in enumerate((("tune", None, 1.0), ("confirm", "//", 0.45))):
+            means = [scores[seeds][w][split]["progress_mean"] for w, split in names]
+            ax.bar(x - 0.4 + width * (2 * i + j + 0.5), means, width, color=f"C{i}", alpha=alpha, hatch=hatch,
+                   label=f"{condition} tuning" if seeds == "tune" else None)
+    ax.set_xticks(x, [f"{'prior alone' if w == 'prior_alone' else scheme_label(w)}\n{split.upper()}"
+                      for w, split in names])
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("progress (solid: tuning seeds, hatched: held-out)")
+    ax.grid(axis="y", alpha=0.3)
+
+
+def _curve(ax, rows: list[dict], scheme: str) -> None:
+    """Held-out progress against the iteration, the training loss (scaled by its first value) beside it."""
+    for i, (column, label) in enumerate((("prior_alone_ood", "prior alone OOD"), ("prior_alone_id", "prior alone ID"),
+                                         (f"{scheme}_ood", f"{scheme_label(scheme)} OOD"))):
+        points = [(row["iteration"], row[column]) for row in rows if row.get(column) is not None]
+        if points:
+            ax.plot(*zip(*points), "o-", color=f"C{i + 2}", label=label)
+    ax.set_ylim(0, 1.05)
+    ax.set_xlabel("iteration")
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.set_ylabel("held-out progress")
+    losses = [(row["iteration"], row["loss"]) for row in rows if row.get("loss") is not None]
+    if losses:
+        twin = ax.twinx()
+        its, values = zip(*losses)
+        twin.plot(its, np.asarray(values) / values[0], "k--", alpha=0.6, label="loss / first")
+        twin.set_ylabel("training loss / its first value")
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3)
+
+
+def finetune_figure(record: dict, curve: list[dict], path: Path) -> Path:
+    """(a) the prior alone and (b) each scheme with it, before and after; (c) the learning curve."""
     plt = pyplot()
     ft = record["finetune"]
     who = ["prior_alone", ft["scheme"], *ft["compare"]]
-    conditions = [("before", ft["before"])] + [(loss, ft["after"][loss]) for loss in ft["losses"]]
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), gridspec_kw={"width_ratios": [1.3, 2.2, 1.2]})
     cells = [(w, split) for w in who for split in ("id", "ood")]
-    for ax, names in ((axes[0], cells[:2]), (axes[1], cells[2:])):
-        width = 0.8 / (2 * len(conditions))  # a (tuning, confirmation) pair of bars per condition
-        x = np.arange(len(names))
-        for i, (condition, scores) in enumerate(conditions):
-            label = "before tuning" if condition == "before" else LOSS_LABEL.get(condition, condition)
-            for j, (seeds, hatch, alpha) in enumerate((("tune", None, 1.0), ("confirm", "//", 0.45))):
-                means = [scores[seeds][w][split]["progress_mean"] for w, split in names]
-                ax.bar(x - 0.4 + width * (2 * i + j + 0.5), means, width, color=f"C{i}", alpha=alpha, hatch=hatch,
-                       label=label if seeds == "tune" else None)
-        ax.set_xticks(x, [f"{'prior alone' if w == 'prior_alone' else scheme_label(w)}\n{split.upper()}"
-                          for w, split in names])
-        ax.set_ylim(0, 1.05)
-        ax.set_ylabel("progress (solid: tuning seeds, hatched: confirmation)")
-        ax.grid(axis="y", alpha=0.3)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.4), gridspec_kw={"width_ratios": [1.2, 2.2, 1.6]})
+    _bars(axes[0], ft, cells[:2])
+    _bars(axes[1], ft, cells[2:])
+    _curve(axes[2], curve, ft["scheme"])
     axes[0].set_title("(a) prior alone")
     axes[1].set_title("(b) controllers with the prior")
-    for i, loss in enumerate(ft["losses"]):
-        values = np.asarray(ft["history"][loss]["loss"], dtype=float)
-        window = max(1, len(values) // 20)
-        smooth = np.convolve(values, np.ones(window) / window, mode="valid")
-        axes[2].plot(smooth / smooth[0], color=f"C{i + 1}", label=LOSS_LABEL.get(loss, loss))
-    axes[2].set_xlabel("replan while tuning")
-    axes[2].set_ylabel("loss / its initial value (running mean)")
-    axes[2].set_title("(c) fine-tuning loss")
-    axes[2].grid(alpha=0.3)
+    axes[2].set_title("(c) learning curve (held-out seeds)")
     handles, labels = axes[1].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), frameon=False)
-    fig.suptitle(f"Fine-tuning the {record['prior'].split('+')[0]} prior online on {task_label(record['task'])} (OOD)")
+    fig.suptitle(f"Fine-tuning the {record['prior'].split('+')[0]} prior on {task_label(record['task'])} (OOD) "
+                 f"with {LOSS_LABEL.get(ft['loss'], ft['loss'])}, rehearsal {ft['rehearsal']}")
     fig.tight_layout(rect=(0, 0.08, 1, 0.95))
     return save_figure(fig, path)
 
@@ -61,10 +79,14 @@ def finetune_lines(runs: list[Run], out: Path) -> list[str]:
     lines = []
     for i, run in enumerate(tuned):
         name = "finetune.png" if len(tuned) == 1 else f"finetune_{run.record['task']}_{i}.png"
-        path = finetune_figure(run.record, out / name)
         ft = run.record["finetune"]
-        lines.append(f"- `{path.name}` (and .pdf): fine-tuning the {run.record['task']} prior with {ft['loss']}: "
-                     f"prior alone OOD {ft['prior_alone_ood_before']:.3f} -> {ft['prior_alone_ood_after']:.3f} "
-                     f"(confirmation seeds {ft['confirm']['prior_alone_ood_before']:.3f} -> "
-                     f"{ft['confirm']['prior_alone_ood_after']:.3f})")
+        curve_file = run.folder / ft["curve_file"]
+        curve = read_curve(curve_file) if curve_file.is_file() else ft["curve"]
+        path = finetune_figure(run.record, curve, out / name)
+        lines.append(f"- `{path.name}` (and .pdf): fine-tuning the {run.record['task']} prior with {ft['loss']} "
+                     f"({ft['iterations']} iterations, rehearsal {ft['rehearsal']}), held-out seeds "
+                     f"{ft['confirm_seeds'][0]}..{ft['confirm_seeds'][1]}: prior alone OOD "
+                     f"{ft['prior_alone_ood_before']:.3f} -> {ft['prior_alone_ood_after']:.3f}, ID "
+                     f"{ft['prior_alone_id_before']:.3f} -> {ft['prior_alone_id_after']:.3f} (tuning seeds OOD "
+                     f"{ft['tune']['prior_alone_ood_before']:.3f} -> {ft['tune']['prior_alone_ood_after']:.3f})")
     return lines + ([""] if lines else [])
