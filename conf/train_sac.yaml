@@ -12,6 +12,9 @@ total_timesteps: ${sac_training.total_timesteps}
 torch_threads: 1
 # Training episodes use seeds from here on (SEED_STRIDE apart per training seed), disjoint from evaluation seeds 0..N.
 first_episode_seed: 100000
+# the policy input, a method of the task: observation, or obstacle_observation (prior=sac_obstacle: the nearest
+# obstacle's offset and radius too, zeros in the obstacle-free training world)
+observation: observation
 # null: the package's priors/checkpoints/<task>_sac.pt
 output: null
 verbose: 0

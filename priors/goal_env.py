@@ -14,6 +14,7 @@ import numpy as np
 import torch
 
 from torch_proxpi.contract.task import Env, Task
+from torch_proxpi.priors.observation import policy_observation
 
 # Distance between the seed streams of two training seeds: more episodes than any run has.
 SEED_STRIDE = 1_000_000
@@ -37,8 +38,12 @@ class GoalReward:
 class GoalReachingGymEnv(gym.Env):
     metadata = {"render_modes": []}
 
-    def __init__(self, task: Task, reward: GoalReward, episode_steps: int, first_episode_seed: int):
+    def __init__(self, task: Task, reward: GoalReward, episode_steps: int, first_episode_seed: int,
+                 observation: str = "observation"):
+        """observation: the task's method that makes the policy input (observation; obstacle_observation for
+        prior=sac_obstacle, whose obstacle features are zeros here, in the obstacle-free world)."""
         super().__init__()
+        self._observation = policy_observation(task, observation)
         if episode_steps < 1:
             raise ValueError(f"episode_steps={episode_steps}, expected a positive number of control steps")
         self.task = task
@@ -84,4 +89,4 @@ class GoalReachingGymEnv(gym.Env):
         return self._observe(self._env, state), reward, False, truncated, {"position_error": error}
 
     def _observe(self, env: Env, state: torch.Tensor) -> np.ndarray:
-        return self.task.observation(state, env.scene)[0].detach().cpu().numpy().astype(np.float32)
+        return self._observation(state, env.scene)[0].detach().cpu().numpy().astype(np.float32)

@@ -5,7 +5,7 @@ Layout (loaded with ``weights_only=True``, so no pickled code runs):
     architecture  {"obs_dim", "net_arch", "activation"}
     action_low, action_high   [nu] float32
     state_dict    the actor's parameters
-    obs_spec      {"task": name, "obs_dim": n} - which Task.observation the actor expects
+    obs_spec      {"task": name, "obs_dim": n, "observation": method} - which Task method makes the actor's input
     task_parameters  Task.prior_parameters() of the task it was trained on (plant and ID world)
     metadata      free-form provenance (training config, timesteps, evaluation scores)
 """
@@ -23,22 +23,31 @@ from torch_proxpi.priors.tanh_gaussian_actor import TanhGaussianActor
 CHECKPOINT_FORMAT = "torch_proxpi.tanh_gaussian_actor.v1"
 
 
-def training_command(task_name: str) -> str:
-    return f"python -m torch_proxpi.priors.train_sac task={task_name}"
+# the policy input (a Task method) -> the committed checkpoint's name after the task's
+CHECKPOINT_SUFFIX = {"observation": "sac", "obstacle_observation": "sac_obstacle"}
 
 
-def sac_checkpoint_path(task_name: str) -> Path:
-    """The committed checkpoint of a task's SAC prior: priors/checkpoints/<task>_sac.pt."""
-    path = CHECKPOINT_DIR / f"{task_name}_sac.pt"
+def training_command(task_name: str, observation: str = "observation") -> str:
+    if observation == "observation":
+        return f"python -m torch_proxpi.priors.train_sac task={task_name}"
+    return (f"python -m torch_proxpi.priors.train_sac task={task_name} observation={observation} "
+            f"output=priors/checkpoints/{task_name}_{CHECKPOINT_SUFFIX[observation]}.pt")
+
+
+def sac_checkpoint_path(task_name: str, observation: str = "observation") -> Path:
+    """The committed checkpoint of a task's SAC prior: priors/checkpoints/<task>_sac.pt (<task>_sac_obstacle.pt
+    for the obstacle-observing one)."""
+    if observation not in CHECKPOINT_SUFFIX:
+        raise ValueError(f"observation={observation!r}: expected one of {sorted(CHECKPOINT_SUFFIX)}")
+    path = CHECKPOINT_DIR / f"{task_name}_{CHECKPOINT_SUFFIX[observation]}.pt"
     if not path.is_file():
-        raise FileNotFoundError(
-            f"no SAC prior checkpoint for task {task_name!r} at {path}; train it with: {training_command(task_name)}"
-        )
+        raise FileNotFoundError(f"no SAC prior checkpoint for task {task_name!r} at {path}; train it with: "
+                                f"{training_command(task_name, observation)}")
     return path
 
 
 def save_actor(path: str | Path, actor: TanhGaussianActor, task_name: str, metadata: dict[str, Any],
-               task_parameters: dict[str, Any] | None = None) -> Path:
+               task_parameters: dict[str, Any] | None = None, observation: str = "observation") -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {
@@ -47,7 +56,7 @@ def save_actor(path: str | Path, actor: TanhGaussianActor, task_name: str, metad
         "action_low": actor.action_low.detach().cpu().float(),
         "action_high": actor.action_high.detach().cpu().float(),
         "state_dict": {name: value.detach().cpu().float() for name, value in actor.state_dict().items()},
-        "obs_spec": {"task": task_name, "obs_dim": actor.obs_dim},
+        "obs_spec": {"task": task_name, "obs_dim": actor.obs_dim, "observation": observation},
         "task_parameters": task_parameters,
         "metadata": metadata,
     }
@@ -56,11 +65,12 @@ def save_actor(path: str | Path, actor: TanhGaussianActor, task_name: str, metad
 
 
 def load_actor(path: str | Path, expected_task: str | None = None, task_parameters: dict[str, Any] | None = None,
-               allow_task_mismatch: bool = False) -> TanhGaussianActor:
+               allow_task_mismatch: bool = False, observation: str = "observation") -> TanhGaussianActor:
     """Rebuild the actor from a checkpoint.
 
     expected_task guards against another task's observation layout; task_parameters (the task's
-    ``prior_parameters()``) against a plant or ID world other than the one it was trained on.
+    ``prior_parameters()``) against a plant or ID world other than the one it was trained on; observation
+    against an input other than the one it was trained on (the task method's name).
     """
     path = Path(path)
     retrain = training_command(expected_task) if expected_task else None
@@ -68,6 +78,9 @@ def load_actor(path: str | Path, expected_task: str | None = None, task_paramete
     task_name = payload["obs_spec"]["task"]
     if expected_task is not None and task_name != expected_task:
         raise ValueError(f"{path} holds a prior for task {task_name!r}, expected {expected_task!r}")
+    trained_on = payload["obs_spec"].get("observation", "observation")
+    if trained_on != observation:
+        raise ValueError(f"{path} holds a prior whose input is the task's {trained_on}, expected {observation}")
     check_task_match(str(path), payload.get("task_parameters"), task_parameters, training_command(task_name),
                      allow_task_mismatch)
     architecture = payload["architecture"]

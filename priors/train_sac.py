@@ -2,6 +2,8 @@
 
     python -m torch_proxpi.priors.train_sac task=nav2d
     python -m torch_proxpi.priors.train_sac task=reach2d total_timesteps=50000 seed=1
+    python -m torch_proxpi.priors.train_sac task=nav2d observation=obstacle_observation \
+        output=priors/checkpoints/nav2d_sac_obstacle.pt        (prior=sac_obstacle)
 
 Configs: conf/train_sac.yaml with the app's own conf/task/<name>.yaml (one source for the plant)
 and conf/sac_training/<name>.yaml (reward, budget). The checkpoint records the task parameters it
@@ -25,6 +27,7 @@ from torch_proxpi.contract.task import Task
 from torch_proxpi.priors.checkpoint import CHECKPOINT_DIR
 from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
 from torch_proxpi.priors.goal_env import GoalReachingGymEnv, GoalReward
+from torch_proxpi.priors.observation import policy_observation
 from torch_proxpi.priors.prior_only import evaluate_both_worlds
 from torch_proxpi.priors.sac_checkpoint import save_actor
 from torch_proxpi.priors.sb3_export import actor_from_sb3
@@ -41,6 +44,7 @@ def train_actor(task: Task, cfg: DictConfig) -> tuple[TanhGaussianActor, float]:
         GoalReward(**cfg.sac_training.reward),
         episode_steps=task.episode_steps,
         first_episode_seed=cfg.first_episode_seed,
+        observation=cfg.observation,
     )
     sac_kwargs = OmegaConf.to_container(cfg.sac, resolve=True)
     net_arch = sac_kwargs.pop("net_arch")
@@ -62,7 +66,7 @@ def train_sac(cfg: DictConfig) -> Path:
     task: Task = instantiate(cfg.task, _convert_="all")
     actor, wall_s = train_actor(task, cfg)
     log.info("trained %s for %d steps in %.0f s", task.name, cfg.total_timesteps, wall_s)
-    prior = ClosedLoopPolicyPrior(actor, task.dynamics(), task.observation, horizon=1)
+    prior = ClosedLoopPolicyPrior(actor, task.dynamics(), policy_observation(task, cfg.observation), horizon=1)
     scores = evaluate_both_worlds(task, prior, cfg.eval.first_seed, cfg.eval.seeds)
     log.info("prior-only progress: %s", scores)
     output = Path(to_absolute_path(cfg.output)) if cfg.output is not None else CHECKPOINT_DIR / f"{task.name}_sac.pt"
@@ -73,7 +77,7 @@ def train_sac(cfg: DictConfig) -> Path:
         "stable_baselines3": str(stable_baselines3.__version__),
         "torch": str(torch.__version__),
     }
-    save_actor(output, actor, task.name, metadata, task.prior_parameters())
+    save_actor(output, actor, task.name, metadata, task.prior_parameters(), cfg.observation)
     log.info("wrote %s (%d bytes)", output, output.stat().st_size)
     return output
 

@@ -129,6 +129,23 @@ class PlanarMujocoTask(Task):
         goal = goal.reshape(goal.shape[0], *[1] * (state.dim() - 2), 2).expand(*state.shape[:-1], 2)
         return self.goal_observation(state, goal)
 
+    def obstacle_observation(self, state: Tensor, scene: PlanarScene) -> Tensor:
+        """observation plus the nearest obstacle seen from the body: its centre's offset in the body frame and
+        its radius, [B, ..., n_obs + 3]; zeros where there is none (in distribution). The input of
+        prior=sac_obstacle, a prior that can learn a detour that generalises to obstacles elsewhere."""
+        base = self.observation(state, scene)
+        if scene.obstacles.shape[1] == 0:
+            return torch.cat((base, base.new_zeros(*base.shape[:-1], 3)), -1)
+        obstacles = scene.obstacles.to(state)
+        obstacles = obstacles.reshape(obstacles.shape[0], *[1] * (state.dim() - 2), *obstacles.shape[1:])
+        offset = obstacles[..., :2] - state[..., None, :2]  # [B, ..., M, 2]
+        nearest = (offset.norm(dim=-1) - obstacles[..., 2]).argmin(-1, keepdim=True)  # by clearance
+        offset = offset.gather(-2, nearest[..., None].expand(*nearest.shape, 2)).squeeze(-2)
+        radius = obstacles[..., 2].expand(*offset.shape[:-1], -1).gather(-1, nearest)
+        c, s = torch.cos(state[..., 2]), torch.sin(state[..., 2])
+        body = torch.stack((c * offset[..., 0] + s * offset[..., 1], -s * offset[..., 0] + c * offset[..., 1]), -1)
+        return torch.cat((base, body, radius), -1)
+
     def render_view(self, env: MujocoBatchEnv) -> dict[str, Any]:
         """Steeply from above, over the start and the goal of a one-seed env."""
         start, goal = env.signals()["positions"][0].double().numpy(), env.scene.goal[0].double().numpy()
