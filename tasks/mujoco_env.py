@@ -26,6 +26,15 @@ def substeps_per_control(model: mujoco.MjModel, control_dt: float) -> int:
     return n
 
 
+def episode_problems(task, seeds: Sequence[int], ood: bool | None) -> list:
+    """The problems a task's ``make_env`` builds its plants from: ``task.problems(seeds, ood)``, ``ood`` None
+    meaning the task config's own setting; at least one seed."""
+    problems = task.problems(seeds, task.ood if ood is None else bool(ood))
+    if not problems:
+        raise ValueError("seeds: expected at least one seed, got none")
+    return problems
+
+
 class MujocoBatchEnv(Env):
     """Holds each control for the physics sub-steps and checks contacts after every one of them.
 
@@ -37,16 +46,19 @@ class MujocoBatchEnv(Env):
     measure: the task's signals of one plant (the tracked point, an end-effector pose, a base height),
         recorded at reset and after every step into the trace.
     initial_ctrl: [B, nu] controls at reset (position servos hold the start pose), zeros when None.
+    problems: what the task built each plant from (a MujocoTask compiles its planning models from them).
     """
 
     def __init__(self, models: Sequence[mujoco.MjModel], initial_qpos: np.ndarray, scene: Scene,
                  control_dt: float, layout: StateLayout, measure: Measure,
-                 initial_qvel: np.ndarray | None = None, initial_ctrl: np.ndarray | None = None):
+                 initial_qvel: np.ndarray | None = None, initial_ctrl: np.ndarray | None = None,
+                 problems: Sequence = ()):
         count = len(models)
         sizes = {"initial_qpos": len(initial_qpos), **{k: len(v) for k, v in scene.tensors().items()}}
         if any(n != count for n in sizes.values()):
             raise ValueError(f"models, {', '.join(sizes)}: expected one per seed ({count}), got {sizes}")
         self.models = list(models)
+        self.problems = list(problems)
         self.datas = [mujoco.MjData(m) for m in self.models]
         self.scene = scene
         self.layout = layout

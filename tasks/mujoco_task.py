@@ -20,7 +20,7 @@ from torch import Tensor
 
 from torch_proxpi.contract.planning import check_backend, check_rollout_inputs
 from torch_proxpi.contract.task import Env, PlanningModel, Scene, Task
-from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, substeps_per_control
+from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, episode_problems, substeps_per_control
 from torch_proxpi.tasks.mujoco_rollout import MujocoPlanningModel
 from torch_proxpi.tasks.mujoco_state import FullPhysicsState
 from torch_proxpi.validation import check_shape
@@ -137,21 +137,20 @@ class MujocoTask(Task):
         return self._models[key]
 
     def make_env(self, seeds: Sequence[int], ood: bool | None = None) -> MujocoBatchEnv:
-        ood = self.ood if ood is None else bool(ood)
-        problems = self.problems(seeds, ood)
-        if not problems:
-            raise ValueError("seeds: expected at least one seed, got none")
+        problems = episode_problems(self, seeds, ood)
         models = [self.compile(p, self.plant) for p in problems]
-        env = MujocoBatchEnv(models, np.stack([p.qpos for p in problems]), self.make_scene(problems),
-                             self.control_dt, FullPhysicsState(models[0]), self.measure,
-                             initial_ctrl=np.stack([p.ctrl for p in problems]))
-        env.problems = problems  # what make_planning_model compiles its models from
-        return env
+        return MujocoBatchEnv(models, np.stack([p.qpos for p in problems]), self.make_scene(problems),
+                              self.control_dt, FullPhysicsState(models[0]), self.measure,
+                              initial_ctrl=np.stack([p.ctrl for p in problems]), problems=problems)
+
+    def planning_problems(self, env: Env) -> Sequence[MujocoProblem]:
+        """The problems whose models plan for ``env``'s plants: those this task built them from."""
+        return env.problems
 
     def make_planning_model(self, env: Env, backend: str, threads: int = 1) -> PlanningModel:
-        """Planning models of ``env``'s problems: an env this task made, or a hardware env given them."""
+        """Planning models of ``env``'s problems (:meth:`planning_problems`), one per plant."""
         check_backend(self.name, backend, self.backends)
-        models = [self.compile(p, self.planning) for p in env.problems]
+        models = [self.compile(p, self.planning) for p in self.planning_problems(env)]
         return MujocoPlanningModel(models, substeps_per_control(models[0], self.control_dt),
                                    FullPhysicsState(models[0]), threads, sensors=True)
 

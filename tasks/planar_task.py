@@ -16,7 +16,7 @@ from torch import Tensor
 from torch_proxpi.contract.planning import TwinPlanningModel, check_backend, check_rollout_inputs
 from torch_proxpi.contract.task import Env, EpisodeTrace, PlanningModel, Scene, Task
 from torch_proxpi.tasks.metrics import progress
-from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, substeps_per_control
+from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, episode_problems, substeps_per_control
 from torch_proxpi.tasks.mujoco_state import PositionVelocityState
 from torch_proxpi.validation import check_shape
 
@@ -83,10 +83,7 @@ class PlanarMujocoTask(Task):
         return json.loads(json.dumps(parameters))  # tuples become lists, as in a checkpoint
 
     def make_env(self, seeds: Sequence[int], ood: bool | None = None) -> MujocoBatchEnv:
-        ood = self.ood if ood is None else bool(ood)
-        problems = self.problems(seeds, ood)
-        if not problems:
-            raise ValueError("seeds: expected at least one seed, got none")
+        problems = episode_problems(self, seeds, ood)
         models = [mujoco.MjModel.from_xml_string(self.mjcf(p.obstacles)) for p in problems]
         dtype = torch.get_default_dtype()
         scene = PlanarScene(goal=torch.tensor(np.stack([p.goal for p in problems]), dtype=dtype),

@@ -27,6 +27,7 @@ from torch_proxpi.tasks.fr3.scenario import FR3Scenario, check_commanded_pose
 from torch_proxpi.tasks.fr3.switch_progress import switch_progress, switch_step
 from torch_proxpi.tasks.fr3.task import FR3Episode, FR3ObstacleTask, PoseScene
 from torch_proxpi.tasks.metrics import FINAL_FRACTION
+from torch_proxpi.tasks.mujoco_env import episode_problems
 from torch_proxpi.tasks.params import build_params
 
 log = logging.getLogger("torch_proxpi.tasks.fr3_switch")
@@ -95,17 +96,20 @@ class FR3SwitchTask(FR3ObstacleTask):
             raise ValueError(f"fr3_switch drives one robot: expected seeds=1, got {len(seeds)} seeds (run seeds one "
                              f"after another: -m seed=0,1000)")
         ood = self.ood if ood is None else bool(ood)
-        problems = self.problems(seeds, ood)
+        problems = episode_problems(self, seeds, ood)
         scene = self.make_scene(problems)
         schedule = [(0.0, scene)]
         if ood:
             switched = replace(scene, goal_position=scene.goal_position.new_tensor(self.switch_position)[None])
             schedule.append((self.switch_time, switched))
         robot = open_robot(self.robot, int(seeds[0]), problems[0].qpos, self.twin, self.franky, self.robot_host)
-        env = FR3Env(robot, schedule, self.control_dt,
-                     start_q=problems[0].qpos, limits=self.limits, workspace=self.workspace, max_stale=self.max_stale)
-        env.problems = problems  # what make_planning_model compiles its models from
-        return env
+        return FR3Env(robot, schedule, self.control_dt, start_q=problems[0].qpos, limits=self.limits,
+                      workspace=self.workspace, max_stale=self.max_stale)
+
+    def planning_problems(self, env) -> list[FR3Episode]:
+        """The robot's world has no obstacle (model_key None), so one obstacle-free model plans for every plant
+        whatever its start; the problems themselves stay with the task, not on the hardware env."""
+        return self.problems([0] * env.batch_size, ood=False)
 
     def render_env(self, seeds: Sequence[int], ood: bool | None = None):
         """The simulated plant that pictures of this task's states are drawn in (never the robot);

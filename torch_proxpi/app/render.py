@@ -27,10 +27,8 @@ class RenderUnavailable(RuntimeError):
 class EpisodeRenderer:
     """Draws states of one seed's episode in that seed's own plant model (its obstacle included).
 
-    The task may say how to look at an episode: ``render_view(env) -> {camera attribute: value}``
-    (azimuth, elevation, distance, lookat) and ``render_markers(env) -> [(position [3], radius,
-    rgba [4])]`` for what the model does not hold (a goal); env is the seed's own, just reset.
-    Otherwise the camera looks at the whole model from above at 45 degrees.
+    The task says how to look at an episode (``Task.render_view``) and what to draw that the model does not
+    hold (``Task.render_markers``); by default the camera looks at the whole model from above at 45 degrees.
     """
 
     def __init__(self, task: Task, seed: int, ood: bool, width: int = WIDTH, height: int = HEIGHT):
@@ -45,11 +43,9 @@ class EpisodeRenderer:
         self.camera = mujoco.MjvCamera()
         mujoco.mjv_defaultFreeCamera(self.model, self.camera)
         self.camera.elevation = -45.0
-        view = getattr(task, "render_view", None)
-        for key, value in (view(env) if view else {}).items():
+        for key, value in task.render_view(env).items():
             setattr(self.camera, key, value)
-        markers = getattr(task, "render_markers", None)
-        self.markers = markers(env) if markers else []
+        self.markers = task.render_markers(env)
 
     def frame(self, state: np.ndarray) -> np.ndarray:
         """The picture [H, W, 3] uint8 of one task state [nx]."""

@@ -175,6 +175,15 @@ class Task(ABC):
         the task's env is not a simulator (the FR3 on its robot backend)."""
         return self.make_env(seeds, ood)
 
+    def render_view(self, env: Env) -> dict[str, Any]:
+        """How a picture of ``env`` (one seed's ``render_env``, just reset) looks at it: MjvCamera attributes
+        (azimuth, elevation, distance, lookat); none: MuJoCo's free camera over the whole model, 45 degrees down."""
+        return {}
+
+    def render_markers(self, env: Env) -> list[tuple[Any, float, Any]]:
+        """What pictures of ``env`` add that its model does not hold (a goal): [(position [3], radius, rgba [4])]."""
+        return []
+
     @abstractmethod
     def make_planning_model(self, env: Env, backend: str, threads: int = 1) -> PlanningModel:
         """A model of ``env``'s plants (obstacles included) on one of :attr:`backends`, using ``threads`` CPU threads."""
