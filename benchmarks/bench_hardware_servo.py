@@ -11,29 +11,22 @@ import argparse
 import json
 import os
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import torch
 
-from torch_proxpi.contract.task import Scene
 from torch_proxpi.hardware.backend import FR3_HOME
 from torch_proxpi.hardware.env import FR3Env
 from torch_proxpi.hardware.limits import fr3_limits
 from torch_proxpi.hardware.safety import SafetyFilter
 from torch_proxpi.hardware.twin import MujocoTwinBackend
+from torch_proxpi.tasks.fr3 import target_reach
+from torch_proxpi.tasks.fr3.task import PoseScene
 
 HOME = np.array(FR3_HOME)
 
 
-@dataclass(frozen=True)
-class TargetScene(Scene):
-    """A stand-in for the FR3 task's scene: one end-effector target."""
-
-    goal_pos: torch.Tensor
-
-
-SCENE = TargetScene(torch.tensor([[0.5, 0.0, 0.336]]))
+SCENE = PoseScene.commanded(target_reach.TARGET_POS)  # the FR3 task's scene: one commanded flange pose
 
 
 def filter_cost(ticks: int, hostile: bool, repeats: int = 5) -> dict:

@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -20,26 +19,14 @@ import torch
 from torch_proxpi.contract.task import Scene
 from torch_proxpi.priors.act.prior import ACT_CHECKPOINT, ActPrior, checkpoint_files, load_policy
 from torch_proxpi.tasks.fr3 import target_reach
+from torch_proxpi.tasks.fr3.task import PoseScene
 
 COMMANDED = {"training": target_reach.TARGET_POS, "switch": target_reach.SWITCH_TARGET_POS}
 
 
-@dataclass(frozen=True)
-class CommandedPose(Scene):
-    """What a runner hands the prior here: the commanded flange pose per problem (which it does not read).
-
-    goal_pos [B, 3] m, goal_quat [B, 4] (w, x, y, z).
-    """
-
-    goal_pos: torch.Tensor
-    goal_quat: torch.Tensor
-
-
-def commanded_scene(position: np.ndarray, batch_size: int) -> CommandedPose:
-    """The commanded pose: ``position`` with the training orientation, for every problem."""
-    dtype = torch.get_default_dtype()
-    return CommandedPose(goal_pos=torch.as_tensor(position, dtype=dtype).expand(batch_size, 3),
-                         goal_quat=torch.as_tensor(target_reach.TARGET_QUAT, dtype=dtype).expand(batch_size, 4))
+def commanded_scene(position: np.ndarray, batch_size: int) -> PoseScene:
+    """The commanded pose: ``position`` with the training orientation, for every problem (the prior reads none)."""
+    return PoseScene.commanded(position, batch_size)
 
 
 @torch.no_grad()

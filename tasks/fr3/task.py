@@ -18,6 +18,7 @@ from torch import Tensor
 
 from torch_proxpi.contract.task import EpisodeTrace, Scene
 from torch_proxpi.menagerie import menagerie_dir
+from torch_proxpi.tasks.fr3 import target_reach
 from torch_proxpi.tasks.fr3.cost import FR3CostWeights, obstacle_cost, pose_cost
 from torch_proxpi.tasks.fr3.kinematics import fr3_chain
 from torch_proxpi.tasks.fr3.model_spec import TARGET, compose_scene
@@ -39,6 +40,14 @@ class PoseScene(Scene):
     goal_position: Tensor
     goal_quat: Tensor
     obstacles: Tensor
+
+    @classmethod
+    def commanded(cls, position, batch_size: int = 1, quat=target_reach.TARGET_QUAT) -> "PoseScene":
+        """One commanded flange pose for every problem, no obstacle (quat: the ACT prior's training orientation)."""
+        dtype = torch.get_default_dtype()
+        return cls(goal_position=torch.as_tensor(position, dtype=dtype).expand(batch_size, 3).clone(),
+                   goal_quat=torch.as_tensor(quat, dtype=dtype).expand(batch_size, 4).clone(),
+                   obstacles=torch.zeros(batch_size, 0, 4, dtype=dtype))
 
 
 @dataclass(frozen=True)

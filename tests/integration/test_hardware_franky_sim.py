@@ -9,7 +9,6 @@ gains (600 Nm/rad on joints 1-4) went unstable there (joint 1 drifted 1.9 rad in
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -18,10 +17,11 @@ import torch
 pytest.importorskip("franky")
 pytest.importorskip("franky_sim")
 
-from torch_proxpi.contract.task import Scene  # noqa: E402
 from torch_proxpi.hardware.backend import ConnectionFailed  # noqa: E402
 from torch_proxpi.hardware.env import FR3Env  # noqa: E402
 from torch_proxpi.hardware.franky_backend import FrankyBackend  # noqa: E402
+from torch_proxpi.tasks.fr3 import target_reach  # noqa: E402
+from torch_proxpi.tasks.fr3.task import PoseScene  # noqa: E402
 
 pytestmark = pytest.mark.integration
 
@@ -29,14 +29,7 @@ SERVER_START_TIMEOUT = 60.0  # s
 SIM_STIFFNESS = [200.0] * 7  # Nm/rad, see the module docstring
 
 
-@dataclass(frozen=True)
-class TargetScene(Scene):
-    """A stand-in for the FR3 task's scene: one end-effector target."""
-
-    goal_pos: torch.Tensor
-
-
-SCENE = TargetScene(torch.tensor([[0.5, 0.0, 0.336]]))
+SCENE = PoseScene.commanded(target_reach.TARGET_POS)  # the FR3 task's scene: one commanded flange pose
 
 
 @pytest.fixture(scope="module")

@@ -1,31 +1,24 @@
 """FR3Env on the MuJoCo twin: the state is Menagerie's full-physics state, the arm tracks its
 targets through the safety layer, and noise and latency look like a robot's."""
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 import pytest
 import torch
 
-from torch_proxpi.contract.task import Scene
 from torch_proxpi.hardware.backend import FR3_HOME
 from torch_proxpi.hardware.env import FR3Env
 from torch_proxpi.hardware.limits import fr3_limits
 from torch_proxpi.hardware.safety import SafetyFilter
 from torch_proxpi.hardware.twin import MujocoTwinBackend
 from torch_proxpi.hardware.workspace import FR3Kinematics
+from torch_proxpi.tasks.fr3 import target_reach
+from torch_proxpi.tasks.fr3.task import PoseScene
 
 pytestmark = pytest.mark.integration
 
 
-@dataclass(frozen=True)
-class TargetScene(Scene):
-    """A stand-in for the FR3 task's scene: one end-effector target."""
-
-    goal_pos: torch.Tensor
-
-
-SCENE = TargetScene(torch.tensor([[0.5, 0.0, 0.336]]))
+SCENE = PoseScene.commanded(target_reach.TARGET_POS)  # the FR3 task's scene: one commanded flange pose
 
 HOME = np.array(FR3_HOME)
 TARGET = HOME + np.array([0.3, -0.25, 0.2, 0.3, -0.3, 0.25, 0.4])

@@ -5,19 +5,20 @@ import os
 import signal
 import threading
 import time
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 import pytest
 import torch
 
-from torch_proxpi.contract.task import Env, Scene
+from torch_proxpi.contract.task import Env
 from torch_proxpi.hardware.backend import FR3_HOME, ConnectionFailed, RobotNotReady, RobotStopped
 from torch_proxpi.hardware.env import FR3Env
 from torch_proxpi.hardware.fake import FakeBackend, Faults
 from torch_proxpi.hardware.limits import Q_MAX, Q_MIN, fr3_limits
 from torch_proxpi.hardware.workspace import FR3Kinematics, Workspace
+from torch_proxpi.tasks.fr3 import target_reach
+from torch_proxpi.tasks.fr3.task import PoseScene
 
 from .test_hardware_safety import assert_within_limits, references
 
@@ -26,14 +27,7 @@ LIMITS = fr3_limits()
 BELOW_THE_TABLE = (0.0, 1.0, 0.0, -2.0, 0.0, 3.0, 0.8)  # within the joint limits; flange at z = -0.04 m
 
 
-@dataclass(frozen=True)
-class TargetScene(Scene):
-    """A stand-in for the FR3 task's scene: one end-effector target."""
-
-    goal_pos: torch.Tensor
-
-
-SCENE = TargetScene(torch.tensor([[0.5, 0.0, 0.336]]))
+SCENE = PoseScene.commanded(target_reach.TARGET_POS)  # the FR3 task's scene: one commanded flange pose
 
 
 def make_env(faults=Faults(), control_dt=0.01, realtime=False, initial_q=FR3_HOME, **kwargs):
@@ -205,7 +199,7 @@ def test_start_q_is_reached_through_the_safety_layer():
 
 def test_the_scene_follows_its_schedule():
     backend = FakeBackend()
-    switched = TargetScene(torch.tensor([[0.4, 0.35, 0.336]]))
+    switched = PoseScene.commanded(target_reach.SWITCH_TARGET_POS)
     env = FR3Env(backend, scene=[(0.0, SCENE), (0.05, switched)], control_dt=0.01)
     env.reset()
     seen = [env.scene]
@@ -216,8 +210,8 @@ def test_the_scene_follows_its_schedule():
     assert env.trace().info["stop_reason"] is None
     with pytest.raises(ValueError, match="increasing start times"):
         FR3Env(backend, scene=[(0.1, SCENE)], control_dt=0.01)
-    with pytest.raises(ValueError, match=r"scene: expected 1 problems in every field, got \{'goal_pos': 2\}"):
-        FR3Env(backend, scene=TargetScene(torch.zeros(2, 3)), control_dt=0.01)
+    with pytest.raises(ValueError, match=r"scene: expected 1 problems in every field, got \{'goal_position': 2, 'goal_quat': 2, 'obstacles': 2\}"):
+        FR3Env(backend, scene=PoseScene.commanded(target_reach.TARGET_POS, batch_size=2), control_dt=0.01)
 
 
 def test_bad_calls_are_named():
