@@ -1,4 +1,4 @@
-"""The results.json record of one run (DESIGN.md section 3)."""
+"""The results.json record of one run (docs/design.md, Contracts)."""
 from __future__ import annotations
 
 import numpy as np
@@ -15,7 +15,7 @@ from torch_proxpi.schemes import Scheme
 
 def results_record(cfg: DictConfig, settings: ControllerSettings, scheme: Scheme, uses_prior: bool, log: EpisodeLog,
                    arrays: dict[str, np.ndarray], wall: float, steps: int, device: torch.device) -> dict:
-    """The results.json record of DESIGN.md section 3, plus seed, backend, ESS quartiles and timing."""
+    """The results.json record of docs/design.md, Contracts, plus seed, backend, ESS quartiles and timing."""
     choices = HydraConfig.get().runtime.choices
     return {
         "task": choices.task, "ood": bool(cfg.task.ood), "scheme": choices.scheme,

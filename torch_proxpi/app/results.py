@@ -1,4 +1,4 @@
-"""The results file of one run (DESIGN.md section 3): written atomically, read back strictly."""
+"""The results file of one run (docs/design.md, Contracts): written atomically, read back strictly."""
 from __future__ import annotations
 
 import json
