@@ -32,7 +32,7 @@ def make_mppi(settings: ControllerSettings, task: Task, rollout_cost, scheme: Sc
     low, high = task.action_bounds()
     return MPPI(horizon=settings.T, action_dim=task.action_dim, num_samples=settings.K, sigma=settings.sigma,
                 temperature=settings.lam, scheme=scheme, noise=settings.noise, noise_knots=settings.knots,
-                action_low=low, action_high=high, rollout_cost=rollout_cost)
+                action_low=low, action_high=high, rollout_cost=rollout_cost, compile=settings.compile)
 
 
 def build_scheme(scheme_cfg: DictConfig, settings: ControllerSettings) -> Scheme:

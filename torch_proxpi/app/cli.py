@@ -18,6 +18,11 @@ def main(cfg: DictConfig) -> float:
     """Returns the mean progress, the objective of Hydra's Optuna sweeper."""
     output_dir = Path(HydraConfig.get().runtime.output_dir)
     try:
+        if cfg.get("paper") is not None:  # +experiment=paper: a driver of the other experiments
+            from torch_proxpi.app.paper import run_paper
+
+            run_paper(cfg)
+            return 0.0
         record = run(cfg, output_dir)
     except (ValueError, FileNotFoundError, InstantiationException) as error:
         # A config object that refused its arguments: report its own reason, on one line.

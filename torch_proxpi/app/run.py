@@ -51,8 +51,9 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
     model = task.make_planning_model(env, settings.backend, threads=cfg.threads)
     try:
         scene = env.scene.to(device, dtype)
-        task_cost = TaskCost(task, model, scene)
-        control_cost = TaskCost(task, model, scene, residual=True) if scheme.uses_residual_cost else task_cost
+        task_cost = TaskCost(task, model, scene, compile=settings.compile)
+        control_cost = (TaskCost(task, model, scene, residual=True, compile=settings.compile)
+                        if scheme.uses_residual_cost else task_cost)
         prior = build_prior(cfg, task, settings, task_cost).to(device) if scheme.uses_prior else None
         if scheme.needs_log_prob and not has_log_prob(prior):
             raise ValueError(f"{type(scheme).__name__} needs the prior's likelihood, which prior="
