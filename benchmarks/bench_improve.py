@@ -65,27 +65,30 @@ def vectorised_rollout_cost(state: torch.Tensor, V: torch.Tensor) -> torch.Tenso
 COSTS = {"loop": rollout_cost, "vectorised": vectorised_rollout_cost}
 
 
-def seconds_per_call(fn, repeats: int) -> float:
-    """Median of five rounds of ``repeats`` calls (the machine may be shared), after a warm-up."""
-    for _ in range(max(3, repeats // 10)):
-        fn()
-    rounds = []
-    for _ in range(5):
-        start = time.perf_counter()
-        for _ in range(max(1, repeats // 5)):
-            fn()
-        rounds.append((time.perf_counter() - start) / max(1, repeats // 5))
-    return sorted(rounds)[2]
-
-
 def first_call_seconds(fn) -> float:
     start = time.perf_counter()
     fn()
     return time.perf_counter() - start
 
 
-def time_torch_proxpi(batch: int, compiled: bool, repeats: int, noise: str, cost_name: str) -> tuple[float, float]:
-    """(seconds per update, seconds of the first update: compilation included)."""
+def interleaved_seconds(updates: dict[str, object], repeats: int, rounds: int = 7) -> dict[str, float]:
+    """Median seconds per call of each update, timed round-robin (a block of calls of each per round), so
+    that a shared machine's changing load falls on every row alike."""
+    for fn in updates.values():
+        for _ in range(3):
+            fn()
+    block = max(1, repeats // rounds)
+    times: dict[str, list[float]] = {name: [] for name in updates}
+    for _ in range(rounds):
+        for name, fn in updates.items():
+            start = time.perf_counter()
+            for _ in range(block):
+                fn()
+            times[name].append((time.perf_counter() - start) / block)
+    return {name: sorted(t)[len(t) // 2] for name, t in times.items()}
+
+
+def torch_proxpi_update(batch: int, compiled: bool, noise: str, cost_name: str):
     ctrl = MPPI(horizon=T, action_dim=NU, num_samples=K, sigma=0.15, temperature=0.1,
                 scheme=schemes.ProxPI(alpha=2.0), action_low=-1.0, action_high=1.0, noise=noise, compile=compiled)
     state = torch.zeros(batch, 3)
@@ -93,20 +96,17 @@ def time_torch_proxpi(batch: int, compiled: bool, repeats: int, noise: str, cost
     prior = torch.full((batch, T, NU), 0.3)
     generator = torch.Generator().manual_seed(0)
     scored = torch.compile(COSTS[cost_name]) if compiled else COSTS[cost_name]
-    update = lambda: ctrl.improve(lambda V: scored(state, V), nominal, prior=prior, generator=generator)
-    first = first_call_seconds(update)
-    return seconds_per_call(update, repeats), first
+    return lambda: ctrl.improve(lambda V: scored(state, V), nominal, prior=prior, generator=generator)
 
 
-def time_pytorch_mppi(compiled: bool, repeats: int) -> tuple[float, float]:
+def pytorch_mppi_update(compiled: bool):
     from pytorch_mppi import MPPI as ReferenceMPPI
 
     dynamics, cost = (torch.compile(step), torch.compile(running_cost)) if compiled else (step, running_cost)
     ctrl = ReferenceMPPI(dynamics, cost, nx=3, noise_sigma=0.15**2 * torch.eye(NU), num_samples=K,
                          horizon=T, lambda_=0.1, u_min=-torch.ones(NU), u_max=torch.ones(NU))
     state = torch.zeros(3)
-    first = first_call_seconds(lambda: ctrl.command(state))
-    return seconds_per_call(lambda: ctrl.command(state), repeats), first
+    return lambda: ctrl.command(state)
 
 
 def check_costs_agree() -> None:
@@ -129,21 +129,23 @@ def main() -> None:
 
     print(f"K={K} T={T} nu={NU}, torch {torch.__version__}, {args.threads} threads, noise={args.noise}, "
           f"torch_proxpi cost={args.cost}")
-    print(f"{'controller':<44}{'ms/update':>11}{'ms/problem':>11}{'vs ref B=1':>11}{'first s':>9}")
-    reference = None
+    rows = {}  # name -> (update, problems per update)
     for compiled in (False, True):
-        seconds, first = time_pytorch_mppi(compiled, args.repeats)
-        reference = seconds if reference is None else reference
-        name = f"pytorch_mppi.MPPI.command {'compiled' if compiled else 'eager'} B=1"
-        print(f"{name:<44}{1e3 * seconds:>11.3f}{1e3 * seconds:>11.3f}{reference / seconds:>11.1f}{first:>9.1f}")
+        rows[f"pytorch_mppi.MPPI.command {'compiled' if compiled else 'eager'} B=1"] = (pytorch_mppi_update(compiled), 1)
     for compiled in (False, True):
         for batch in (1, 50):
-            seconds, first = time_torch_proxpi(batch, compiled, args.repeats, args.noise, args.cost)
-            name = f"torch_proxpi ProxPI {'compiled' if compiled else 'eager'} B={batch}"
-            per_problem = seconds / batch
-            print(f"{name:<44}{1e3 * seconds:>11.3f}{1e3 * per_problem:>11.3f}{reference / per_problem:>11.1f}"
-                  f"{first:>9.1f}")
-    print("vs ref: pytorch_mppi eager's ms per problem over this row's; first s: the first update (compilation)")
+            rows[f"torch_proxpi ProxPI {'compiled' if compiled else 'eager'} B={batch}"] = (
+                torch_proxpi_update(batch, compiled, args.noise, args.cost), batch)
+    first = {name: first_call_seconds(update) for name, (update, _) in rows.items()}
+    seconds = interleaved_seconds({name: update for name, (update, _) in rows.items()}, args.repeats)
+    reference = seconds["pytorch_mppi.MPPI.command eager B=1"]
+    print(f"{'controller':<44}{'ms/update':>11}{'ms/problem':>11}{'vs ref B=1':>11}{'first s':>9}")
+    for name, (_, batch) in rows.items():
+        per_problem = seconds[name] / batch
+        print(f"{name:<44}{1e3 * seconds[name]:>11.3f}{1e3 * per_problem:>11.3f}{reference / per_problem:>11.1f}"
+              f"{first[name]:>9.1f}")
+    print("vs ref: pytorch_mppi eager's ms per problem over this row's; first s: the first update (compilation);"
+          " rows timed round-robin, medians of 7 rounds")
 
 
 if __name__ == "__main__":
