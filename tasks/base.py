@@ -226,12 +226,17 @@ class Task(ABC):
         return temperature_for(self.controller_defaults["lam"], scheme)
 
 
+# A scheme that is a variant of another takes that one's entry of a per-scheme lam (Table I tunes ProxPI's).
+TEMPERATURE_OF = {"proxpi_adaptive": "proxpi"}
+
+
 def temperature_for(lam: float | Mapping[str, float], scheme: str) -> float:
     """lam is one value, or a mapping {default: x, <scheme>: y}."""
     if not isinstance(lam, Mapping):
         return float(lam)
-    if scheme in lam:
-        return float(lam[scheme])
+    for name in (scheme, TEMPERATURE_OF.get(scheme)):
+        if name in lam:
+            return float(lam[name])
     if "default" not in lam:
         raise ValueError(f"lam: expected a number or a mapping with a 'default' entry, got {dict(lam)}")
     return float(lam["default"])

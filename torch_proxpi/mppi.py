@@ -108,6 +108,8 @@ class MPPI(nn.Module):
             raise ValueError(f"cost_fn returned {got}, expected a tensor of shape {(batch, self.num_samples)}")
         objective = self.scheme.objective(costs, samples, plan)
         update = self.scheme.update(nominal, samples, objective, self.temperature)
+        if update.objective is not None:
+            objective = update.objective
         improved = torch.where(update.all_invalid[:, None, None], nominal, update.nominal)
         info = {
             "ess": effective_sample_size(update.weights),

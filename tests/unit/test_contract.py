@@ -36,6 +36,7 @@ def test_temperature_is_one_value_or_per_scheme_with_a_default():
     assert temperature_for(0.1, "proxpi") == 0.1
     go2 = {"default": 10.0, "proxpi": 2.0}
     assert temperature_for(go2, "proxpi") == 2.0 and temperature_for(go2, "vanilla") == 10.0
+    assert temperature_for(go2, "proxpi_adaptive") == 2.0  # a variant of ProxPI takes ProxPI's
     with pytest.raises(ValueError, match="'default' entry"):
         temperature_for({"proxpi": 2.0}, "vanilla")
 

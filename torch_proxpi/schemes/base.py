@@ -23,6 +23,8 @@ class Update:
     nominal: Tensor  # [B, T, nu] the improved sequence, executed from its first step
     weights: Tensor  # [B, K] normalised weight each sample carried into it
     all_invalid: Tensor  # [B] bool, no sample had a finite objective
+    #: the S' the weights came from, where the update itself completed it (a weight that depends on lambda)
+    objective: Optional[Tensor] = None
 
 
 def softmax_update(samples: Tensor, objective: Tensor, temperature: float) -> Update:
@@ -54,6 +56,10 @@ class Scheme(nn.Module):
 
     def update(self, nominal: Tensor, samples: Tensor, objective: Tensor, temperature: float) -> Update:
         return softmax_update(samples, objective, temperature)
+
+    def update_statistics(self) -> dict[str, Tensor]:
+        """Per-problem [B] values the latest update chose (AdaptiveProxPI: alpha_t), for the run's record."""
+        return {}
 
     def extra_repr(self) -> str:
         return ", ".join(f"{k}={v}" for k, v in self.hyperparameters().items())
