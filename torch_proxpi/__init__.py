@@ -3,11 +3,19 @@
     from torch_proxpi import MPPI, schemes, theory
 """
 import os
+import sys
 from importlib import import_module
 
-# MuJoCo picks its OpenGL backend once, when it is first imported: without a display, offscreen EGL
-# is the one that works (renders and videos); a user's own MUJOCO_GL always wins.
-if not os.environ.get("DISPLAY"):
+
+def headless_linux(platform: str, environ) -> bool:
+    """Linux with neither an X nor a Wayland display: MuJoCo's default (GLFW) cannot open a context there.
+    macOS and Windows have no EGL, and render through their own default without a DISPLAY."""
+    return platform.startswith("linux") and not environ.get("DISPLAY") and not environ.get("WAYLAND_DISPLAY")
+
+
+# MuJoCo picks its OpenGL backend once, when it is first imported: on headless Linux offscreen EGL is
+# the one that works (renders and videos); a user's own MUJOCO_GL always wins.
+if headless_linux(sys.platform, os.environ):
     os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
