@@ -20,7 +20,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.hardware.backend import RobotBackend, RobotStopped
+from torch_proxpi.hardware.backend import RobotBackend, RobotNotReady, RobotStopped
 from torch_proxpi.hardware.limits import JointLimits, fr3_limits
 from torch_proxpi.hardware.servo import ServoLoop
 from torch_proxpi.hardware.timing import timing_summary
@@ -33,6 +33,7 @@ STATE_DIM = 15  # [time, q(7), dq(7)]
 SIGINT_REASON = "Ctrl-C (SIGINT)"
 _GIL_SWITCH_INTERVAL = 2e-4  # s; the default 5 ms would let the planner thread starve the 1 kHz loop
 _HOMING_TIMEOUT = 30.0  # s of robot time for the move to start_q
+_HOMING_SPEED = 0.3  # rad/s of the fastest joint along the straight path to start_q (the checked one)
 
 
 def _scene_schedule(scene) -> list[tuple[float, Scene]]:
@@ -54,8 +55,9 @@ class FR3Env(Env):
     (the target switch); ``start_q``: where each episode starts, reached through the safety layer
     when the arm is elsewhere; ``deadline``: the watchdog's limit on the time without a new target
     (default 1.5 control periods); ``max_stale``: seconds without a new robot state before the loop
-    declares the robot's controller stalled and stops; ``report_every``: seconds between rate
-    reports in the log."""
+    declares the robot's controller stalled and stops; ``max_tracking_error``: radians between a
+    measured joint and its last command before the loop stops the arm; ``report_every``: seconds
+    between rate reports in the log."""
 
     state_dim = STATE_DIM
 
@@ -63,7 +65,7 @@ class FR3Env(Env):
                  limits: JointLimits | None = None, workspace: Workspace = Workspace(),
                  ee_site: str = FLANGE_SITE, start_q: Sequence[float] | None = None,
                  deadline: float | None = None, max_recoveries: int = 3, max_stale: float = 0.02,
-                 report_every: float = 1.0):
+                 max_tracking_error: float = 0.25, report_every: float = 1.0):
         self.backend = backend
         self.limits = limits or fr3_limits()
         self.workspace = workspace
@@ -78,7 +80,8 @@ class FR3Env(Env):
                           f"limits less {self.limits.position_margin} rad)")
             if reason is not None:
                 raise ValueError(f"start_q: {reason}")
-        self._loop = ServoLoop(backend, self.limits, self.control_dt, deadline, max_recoveries, max_stale)
+        self._loop = ServoLoop(backend, self.limits, self.control_dt, deadline, max_recoveries, max_stale,
+                               max_tracking_error)
         self.report_every = report_every
         self._connected = False
         self._previous_sigint = None
@@ -104,16 +107,23 @@ class FR3Env(Env):
 
     def reset(self) -> Tensor:
         """Connect (first time), take over the arm at rest, move it to ``start_q`` if given, and start
-        an episode. Raises ConnectionFailed / RobotNotReady with the reason; nothing moves then."""
+        an episode. Raises ConnectionFailed / RobotNotReady with the reason (a move to ``start_q`` that
+        would take the flange out of the workspace box among them); nothing moves then."""
         if self._loop.running:
             self._loop.shutdown("reset")
         if not self._connected:
             self.backend.connect()
             self._connected = True
+        if self._start_q is not None:  # before the loop takes over: a refused move commands nothing
+            q = self.backend.read_state().q
+            reason = self.workspace.path_violation(q, self._start_q, self.limits, self._kinematics)
+            if reason is not None:
+                raise RobotNotReady(f"the move to start_q: {reason}; bring the arm nearer to start_q by hand "
+                                    f"(guiding mode) first")
         state = self._loop.start()
         self._install_handlers()
         if self._start_q is not None and np.max(np.abs(state.q - self._start_q)) > 1e-3:
-            state = self._home()
+            state = self._home(state.q)
         self._t0 = state.time
         self._rejection_logged = False
         self._misses_seen = 0
@@ -132,8 +142,8 @@ class FR3Env(Env):
         called = time.perf_counter()
         self._step_calls.append(called)
         target = action.detach().to("cpu", torch.float64).numpy()[0]
-        reason = self.workspace.violation(target, self.limits, self._kinematics)
         try:
+            reason = self.workspace.path_violation(self._loop.reference(), target, self.limits, self._kinematics)
             self._loop.publish(None if reason else target)
             state = self._loop.wait_for_boundary()
         except RobotStopped as stopped:
@@ -191,7 +201,7 @@ class FR3Env(Env):
             plan_s=plans, deadline=loop.deadline_ticks * self.backend.period, realtime=self.backend.realtime,
             missed_deadlines=len(loop.missed_deadlines), held_s=loop.held_ticks * self.backend.period,
             rejected_targets=sum(r["rejected"] for r in self._records), recoveries=loop.recoveries,
-            stale_states=loop.stale_ticks, stop_reason=loop.stop_reason)
+            stale_states=loop.stale_ticks, tracking_error=loop.tracking_error, stop_reason=loop.stop_reason)
 
     def close(self) -> None:
         """Brake to rest and release the robot (safe to call twice)."""
@@ -207,13 +217,18 @@ class FR3Env(Env):
                 "q_command": q_command, "plan_s": plan_s, "missed": missed, "rejected": rejected,
                 "collision": state.collision}
 
-    def _home(self):
-        """Move to start_q through the servo loop and its safety filter, then settle at rest."""
+    def _home(self, q_from: np.ndarray):
+        """Move to start_q along the straight joint-space path from ``q_from`` (the one reset checked against
+        the workspace), slowly enough that the safety filter follows it, then settle at rest."""
         loop, state = self._loop, self._loop.state
         t_end = state.time + _HOMING_TIMEOUT
+        distance = float(np.max(np.abs(self._start_q - q_from)))
+        periods = max(1, int(np.ceil(distance / (_HOMING_SPEED * self.control_dt))))
         log.info("moving the arm to the episode's start configuration")
+        period = 0
         while state.time < t_end:
-            loop.publish(self._start_q)
+            period = min(period + 1, periods)
+            loop.publish(q_from + (self._start_q - q_from) * (period / periods))
             state = loop.wait_for_boundary()
             if loop.filter.at_rest and np.max(np.abs(loop.filter.position - self._start_q)) < 1e-6:
                 return state

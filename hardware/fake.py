@@ -2,7 +2,8 @@
 
 The arm follows every command exactly one cycle later. ``Faults`` schedules what goes wrong, by
 servo tick: a connection that fails, an error present at start, dropped or late state messages, a
-reflex error, failing recoveries, a controller that stalls (no more states, commands ignored).
+reflex error, failing recoveries, a controller that stalls (no more states, commands ignored), an arm
+that is blocked without a reflex (states keep coming, the joints stop following).
 Every command that reaches the fake is kept in ``commands`` so tests can check all of them.
 """
 from __future__ import annotations
@@ -25,6 +26,7 @@ class Faults:
     reflex_at: dict[int, str] = field(default_factory=dict)  # tick -> error the robot raises then
     failed_recoveries: int = 0  # recover() fails this many times before it works
     stall_from: int | None = None  # from this tick on, no new state and commands are ignored
+    blocked_from: int | None = None  # from this tick on, the arm stands still while its states keep coming
 
 
 class FakeBackend:
@@ -75,7 +77,8 @@ class FakeBackend:
         tick = self.tick + 1
         if tick in self.faults.reflex_at and self._error is None:
             self._error = self.faults.reflex_at[tick]
-        moving = self._error is None and not stalled and not self.stopped
+        blocked = self.faults.blocked_from is not None and tick >= self.faults.blocked_from
+        moving = self._error is None and not stalled and not self.stopped and not blocked
         q, dq = (target.q.copy(), target.dq.copy()) if moving else (last.q, np.zeros(7))
         self._history.append(RobotState(tick * self.period, q, dq, tick, self._error))
 

@@ -2,13 +2,17 @@
 
 Each servo tick (1 ms) it reads the robot state, interpolates the planner's latest joint target,
 passes it through the :class:`SafetyFilter` and commands the backend. It owns the watchdog (no new
-target for longer than the deadline: hold position), recovery from robot errors (a bounded number
-of attempts for the episode) and the stop (brake to rest, then release the backend).
+target for longer than the deadline of robot time: hold position, in both clocks below), the tracking
+check (measured joints further than ``max_tracking_error`` from the last command: stop), recovery from
+robot errors (a bounded number of attempts for the episode) and the stop (brake to rest, then release
+the backend).
 
 Two clocks: a ``realtime`` backend runs the loop in its own thread paced on wall time, and the
 planner calls :meth:`publish` and :meth:`wait_for_boundary` from its thread; otherwise the loop
 runs in lock-step, the ticks of one control period executed inside :meth:`wait_for_boundary`, and
-the robot waits for the planner (the twin's fast mode; deadlines are then only reported).
+the robot waits for the planner (the twin's fast mode): the robot's clock stands still while the
+planner thinks, so a slow plan is reported (``plans_over_deadline``), and the watchdog fires only when
+the robot is stepped on without a new target.
 """
 from __future__ import annotations
 
@@ -37,7 +41,8 @@ class Event:
 
 class ServoLoop:
     def __init__(self, backend: RobotBackend, limits: JointLimits, control_dt: float,
-                 deadline: float | None = None, max_recoveries: int = 3, max_stale: float = 0.02):
+                 deadline: float | None = None, max_recoveries: int = 3, max_stale: float = 0.02,
+                 max_tracking_error: float = 0.25):
         ticks = round(control_dt / backend.period)
         if ticks < 1 or abs(ticks * backend.period - control_dt) > 1e-9:
             raise ValueError(f"control_dt: expected a positive multiple of the backend period "
@@ -45,6 +50,8 @@ class ServoLoop:
         deadline = 1.5 * control_dt if deadline is None else deadline
         if not deadline >= control_dt:
             raise ValueError(f"deadline: expected at least one control period ({control_dt} s), got {deadline!r}")
+        if not max_tracking_error > 0.0:
+            raise ValueError(f"max_tracking_error: expected a positive angle [rad], got {max_tracking_error!r}")
         if max_recoveries < 0:
             raise ValueError(f"max_recoveries: expected a count >= 0, got {max_recoveries!r}")
         self.backend = backend
@@ -53,6 +60,7 @@ class ServoLoop:
         self.deadline_ticks = int(round(deadline / backend.period))
         self.max_recoveries = max_recoveries
         self.max_stale_ticks = max(1, int(round(max_stale / backend.period)))
+        self.max_tracking_error = float(max_tracking_error)
         self._cond = threading.Condition()
         self._thread: threading.Thread | None = None
         self.events: deque[Event] = deque()
@@ -68,6 +76,8 @@ class ServoLoop:
         self.held_ticks = 0
         self.tick_starts: list[float] = []  # wall clock of every tick (realtime only)
         self._stale_run = 0
+        self._last_command: np.ndarray | None = None  # what the next new state is measured against
+        self.tracking_error = 0.0  # the episode's largest |measured - commanded| joint position [rad]
         self._holding = True
         self._braking: str | None = None
         self._brake_ticks = 0
@@ -96,6 +106,12 @@ class ServoLoop:
             self._thread = threading.Thread(target=self._run, name="fr3-servo")
             self._thread.start()
         return state
+
+    def reference(self) -> np.ndarray:
+        """Where the interpolation of the next published target starts: the current reference."""
+        with self._cond:
+            self._require_running()
+            return self._reference().copy()
 
     @property
     def running(self) -> bool:
@@ -160,7 +176,8 @@ class ServoLoop:
         """One control cycle; called with the lock held."""
         try:
             state = self.backend.read_state()
-            if state.seq == self._last_seq:
+            new = state.seq != self._last_seq
+            if not new:
                 self.stale_ticks += 1
                 self._stale_run += 1
             else:
@@ -170,12 +187,13 @@ class ServoLoop:
             if state.error is not None:
                 self._recover(state)
                 return
+            if new and self._last_command is not None and self._tracking_lost(state.q):
+                return
             if self._stale_run > self.max_stale_ticks:
                 self._fail(f"{self.backend.name}: no new robot state for {self._stale_run} cycles "
                            f"({self._stale_run * self.backend.period * 1e3:.0f} ms): the robot's controller stalled")
                 return
-            if self._thread is not None and not self._holding and \
-                    self.tick - self._last_publish > self.deadline_ticks:
+            if not self._holding and self.tick - self._last_publish > self.deadline_ticks:
                 waited = (self.tick - self._last_publish) * self.backend.period
                 self.missed_deadlines.append((self.state.time, waited))
                 self._event("warning", f"planner missed its deadline: no target for {waited * 1e3:.0f} ms "
@@ -183,12 +201,27 @@ class ServoLoop:
                 self._hold_here()
             if self._holding:
                 self.held_ticks += 1
-            self.backend.command(self.filter.step(self._reference()))
+            command = self.filter.step(self._reference())
+            self.backend.command(command)
+            self._last_command = command.q
             self.tick += 1
         except Exception as error:  # a backend that raises is a robot we no longer control
             self._fail(f"{self.backend.name}: {type(error).__name__}: {error}")
         finally:
             self._cond.notify_all()
+
+    def _tracking_lost(self, measured: np.ndarray) -> bool:
+        """Measured joints further than max_tracking_error from the last command (an arm blocked without a
+        reflex, a joint that slips, a backend that ignores commands): stop. True when it stopped."""
+        error = np.abs(measured - self._last_command)
+        self.tracking_error = max(self.tracking_error, float(error.max()))
+        if error.max() <= self.max_tracking_error:
+            return False
+        i = int(error.argmax())
+        self._fail(f"{self.backend.name}: tracking error: joint {i + 1} measured at {measured[i]:.4f} rad, "
+                   f"commanded {self._last_command[i]:.4f} rad ({error[i]:.3f} rad > max_tracking_error "
+                   f"{self.max_tracking_error} rad): the arm does not follow its commands")
+        return True
 
     def _reference(self) -> np.ndarray:
         start, end, t0, t1 = self._segment
@@ -221,6 +254,7 @@ class ServoLoop:
                         return
                     self.state = state
                     self._last_seq = state.seq
+                    self._last_command = None  # the arm stood still meanwhile: measure from its next command
                     self._hold_here()
                     self._event("warning", f"recovered (attempt {self.recoveries} of {self.max_recoveries}); "
                                            f"holding position until the next target")

@@ -12,7 +12,7 @@ def _ms(values) -> dict:
 
 
 def timing_summary(*, tick_starts, period, step_calls, plan_s, deadline, realtime, missed_deadlines, held_s,
-                   rejected_targets, recoveries, stale_states, stop_reason) -> dict:
+                   rejected_targets, recoveries, stale_states, tracking_error, stop_reason) -> dict:
     """Servo-loop rate and jitter (realtime only: in lock-step the robot waits for the planner),
     planning rate and time, deadline misses (lock-step: plans slower than the deadline, which a
     real robot would have held for) and the safety layer's events."""
@@ -34,5 +34,6 @@ def timing_summary(*, tick_starts, period, step_calls, plan_s, deadline, realtim
         "rejected_targets": int(rejected_targets),
         "recoveries": int(recoveries),
         "stale_states": int(stale_states),
+        "tracking_error_rad": float(tracking_error),  # largest |measured - commanded| joint position
         "stop_reason": stop_reason,
     }

@@ -12,6 +12,9 @@ from torch_proxpi.hardware.limits import JointLimits
 FLANGE_SITE = "attachment_site"  # Menagerie fr3.xml: the flange, 0.107 m past joint 7
 # A float32 action at a joint limit rounds up to 1e-7 rad past it: accepted (the filter clips).
 _LIMIT_ROUNDING = 1e-6  # rad
+# Spacing of the flange checks along a joint-space path: 0.02 rad moves the FR3's flange at most about
+# 2 cm (reach about 1 m), so the box can be crossed between two checks by about 1 cm at most.
+PATH_STEP = 0.02  # rad
 
 
 class FR3Kinematics:
@@ -64,4 +67,21 @@ class Workspace:
         if np.any(pos < self.low) or np.any(pos > self.high):
             return (f"joint target puts the flange at {np.round(pos, 3).tolist()} m, outside the workspace "
                     f"box {list(self.low)} .. {list(self.high)}")
+        return None
+
+    def path_violation(self, q_from: np.ndarray, q_to: np.ndarray, limits: JointLimits,
+                       kinematics: FR3Kinematics, step: float = PATH_STEP) -> str | None:
+        """Why the straight joint-space path from ``q_from`` (where the servo loop's interpolation starts)
+        to the target ``q_to`` may not be commanded: the target's own check, then the flange inside the box
+        at points at most ``step`` rad apart on every joint (the joint box is convex: the path stays in it)."""
+        reason = self.violation(q_to, limits, kinematics)
+        if reason is not None:
+            return reason
+        q_from, q_to = np.asarray(q_from, dtype=np.float64), np.asarray(q_to, dtype=np.float64)
+        points = int(np.ceil(np.max(np.abs(q_to - q_from)) / step))
+        for w in np.arange(1, points) / points:
+            pos, _ = kinematics.pose(q_from + w * (q_to - q_from))
+            if np.any(pos < self.low) or np.any(pos > self.high):
+                return (f"the path to the joint target passes the flange through {np.round(pos, 3).tolist()} m "
+                        f"({w:.0%} of the way), outside the workspace box {list(self.low)} .. {list(self.high)}")
         return None

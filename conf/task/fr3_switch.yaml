@@ -34,6 +34,7 @@ task:
     realtime_kernel: true  # refuse to run without a PREEMPT_RT kernel (false only for franky-sim)
     stiffness: null        # [Nm/rad] x7 joint impedance, critically damped; null: libfranka's example gains
   max_stale: 0.02          # [s] without a new robot state: the robot's controller stalled, stop
+  max_tracking_error: 0.25 # [rad] measured joint this far from its last command: the arm does not follow, stop
   dynamics_factor: 1.0     # scales the safety layer's velocity, acceleration and jerk limits (0.3 for a first run)
   workspace_low: [-0.85, -0.85, 0.05]   # [m] box the flange must stay in (base frame): set it to your cell
   workspace_high: [0.85, 0.85, 1.25]

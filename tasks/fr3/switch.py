@@ -66,7 +66,7 @@ class FR3SwitchTask(FR3ObstacleTask):
                  goal_quat: Sequence[float] = tuple(fr3_reach.TARGET_QUAT), backend: str = "twin",
                  robot_host: str | None = None, twin: Mapping[str, Any] | TwinSettings | None = None,
                  franky: Mapping[str, Any] | FrankySettings | None = None, dynamics_factor: float = 1.0,
-                 max_stale: float = 0.02,
+                 max_stale: float = 0.02, max_tracking_error: float = 0.25,
                  workspace_low: Sequence[float] = Workspace.low, workspace_high: Sequence[float] = Workspace.high,
                  plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
                  cost: Mapping[str, Any] | None = None, controller_defaults: Mapping[str, Any] | None = None):
@@ -95,6 +95,7 @@ class FR3SwitchTask(FR3ObstacleTask):
         self.twin = build_params(TwinSettings, twin, "fr3_switch.twin")
         self.franky = build_params(FrankySettings, franky, "fr3_switch.franky")
         self.max_stale = float(max_stale)
+        self.max_tracking_error = float(max_tracking_error)
         self.limits = fr3_limits(dynamics_factor=dynamics_factor)
         self.workspace = Workspace(tuple(workspace_low), tuple(workspace_high))
         self._start_model = fr3_reach.load_model()
@@ -123,7 +124,8 @@ class FR3SwitchTask(FR3ObstacleTask):
             switched = replace(scene, goal_position=scene.goal_position.new_tensor(self.switch_position)[None])
             schedule.append((self.switch_time, switched))
         env = FR3Env(self._backend(int(seeds[0]), problems[0].qpos), schedule, self.control_dt,
-                     start_q=problems[0].qpos, limits=self.limits, workspace=self.workspace, max_stale=self.max_stale)
+                     start_q=problems[0].qpos, limits=self.limits, workspace=self.workspace, max_stale=self.max_stale,
+                     max_tracking_error=self.max_tracking_error)
         env.problems = problems  # what make_planning_model compiles its models from
         return env
 
