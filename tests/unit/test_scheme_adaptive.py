@@ -6,7 +6,7 @@ from hydra.utils import instantiate
 
 from torch_proxpi import MPPI, PriorPlan, schemes, theory
 from torch_proxpi.schemes.adaptive import AdaptiveProxPI, adaptive_weight
-from torch_proxpi.tasks.base import temperature_for
+from torch_proxpi.contract.task import temperature_for
 from .quadratic import random_spd
 
 T, NU, K = 4, 2, 64
