@@ -11,12 +11,13 @@ from typing import Protocol
 
 import numpy as np
 
+from torch_proxpi.contract.task import EpisodeStopped, PlantError
 from torch_proxpi.hardware.safety import SafeTarget
 
 FR3_HOME = (0.0, 0.0, 0.0, -1.57079, 0.0, 1.57079, -0.7853)  # Menagerie fr3.xml keyframe "home" [rad]
 
 
-class HardwareError(RuntimeError):
+class HardwareError(PlantError):
     """The robot or its connection refused to run; nothing was commanded."""
 
 
@@ -28,8 +29,8 @@ class RobotNotReady(HardwareError):
     """The robot is connected but in no state to move (an error to clear, a joint out of range)."""
 
 
-class RobotStopped(HardwareError):
-    """The episode ended early; the robot was braked to a stop. ``reason`` says why."""
+class RobotStopped(HardwareError, EpisodeStopped):
+    """The episode ended early; the robot was braked to a stop. ``reason`` says why (the runner records it)."""
 
     def __init__(self, reason: str):
         super().__init__(reason)

@@ -15,6 +15,7 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
+from contextlib import contextmanager
 
 import numpy as np
 import torch
@@ -89,6 +90,7 @@ class FR3Env(Env):
         self._records: list[dict] = []
         self._step_calls: list[float] = []
         self._t0 = 0.0  # robot time at the episode's start
+        self._off_path_s = 0.0  # seconds since the last step spent off the control path
 
     # --- Env API ------------------------------------------------------------------------------
     @property
@@ -129,6 +131,7 @@ class FR3Env(Env):
         self._misses_seen = 0
         self._records = [self._record(state, self._loop.filter.position, plan_s=0.0, missed=False, rejected=False)]
         self._last_return = time.perf_counter()
+        self._off_path_s = 0.0
         self._step_calls: list[float] = []
         self._report_at = self._last_return + self.report_every
         self._report_from = 0
@@ -141,6 +144,7 @@ class FR3Env(Env):
             raise ValueError(f"action: expected a joint-position target of shape [1, 7], got {tuple(action.shape)}")
         called = time.perf_counter()
         self._step_calls.append(called)
+        plan_s, self._off_path_s = called - self._last_return - self._off_path_s, 0.0
         target = action.detach().to("cpu", torch.float64).numpy()[0]
         try:
             reason = self.workspace.path_violation(self._loop.reference(), target, self.limits, self._kinematics)
@@ -157,8 +161,7 @@ class FR3Env(Env):
             self._rejection_logged = True
         missed = len(self._loop.missed_deadlines) > self._misses_seen  # since the last step returned
         self._misses_seen = len(self._loop.missed_deadlines)
-        self._records.append(self._record(state, self._loop.filter.position, called - self._last_return,
-                                          missed, reason is not None))
+        self._records.append(self._record(state, self._loop.filter.position, plan_s, missed, reason is not None))
         self._log_events()
         self._last_return = time.perf_counter()
         if self._last_return >= self._report_at:
@@ -202,6 +205,16 @@ class FR3Env(Env):
             missed_deadlines=len(loop.missed_deadlines), held_s=loop.held_ticks * self.backend.period,
             rejected_targets=sum(r["rejected"] for r in self._records), recoveries=loop.recoveries,
             stale_states=loop.stale_ticks, tracking_error=loop.tracking_error, stop_reason=loop.stop_reason)
+
+    @contextmanager
+    def off_control_path(self):
+        """Time spent inside (the runner's diagnostics) is left out of the plan time; the robot still waits
+        for it (on a realtime backend it counts towards the watchdog's deadline)."""
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            self._off_path_s += time.perf_counter() - start
 
     def close(self) -> None:
         """Brake to rest and release the robot (safe to call twice)."""

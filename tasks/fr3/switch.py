@@ -104,6 +104,11 @@ class FR3SwitchTask(FR3ObstacleTask):
         env.problems = problems  # what make_planning_model compiles its models from
         return env
 
+    @property
+    def diagnostics_by_default(self) -> bool:
+        """Off on the robot: diagnostics' rollouts run between control periods, which the robot waits for."""
+        return self.backend != "franky"
+
     def render_env(self, seeds: Sequence[int], ood: bool | None = None):
         """The simulated plant that pictures of this task's states are drawn in (never the robot);
         its target marker at the final command."""

@@ -72,3 +72,39 @@ def test_bad_input_is_one_clear_line(tmp_path, overrides, message):
     done = app(*SHORT, "scheme=proxpi", *overrides, f"hydra.run.dir={tmp_path / 'run'}")
     assert done.returncode != 0 and not (tmp_path / "run" / "results.json").exists()
     assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr
+
+
+def test_a_robot_that_stops_mid_episode_leaves_a_record_of_what_ran_and_why():
+    """A reflex the robot cannot recover from, on the fault-injecting backend: the runner ends the episode,
+    and the log holds the steps that ran, their progress and the stop's reason (results.json's `stopped`)."""
+    from hydra import compose, initialize_config_module
+    from hydra.utils import instantiate
+
+    from torch_proxpi.app.build import make_mppi
+    from torch_proxpi.app.runner import TaskCost, run_episodes
+    from torch_proxpi.hardware.fake import FakeBackend, Faults
+    from torch_proxpi.schemes import Vanilla
+
+    with initialize_config_module("torch_proxpi.conf", version_base="1.3"):
+        cfg = compose("config", overrides=["task=fr3_switch", "task.episode_steps=30", "task.switch_time=0.3",
+                                           "controller.K=8"])
+    task = instantiate(cfg.task, _convert_="all")
+    twin = task.make_env([0])  # for its scene schedule and the problems the planning model compiles
+    start = twin.problems[0].qpos
+    backend = FakeBackend(initial_q=start, faults=Faults(reflex_at={200: "joint_reflex"}, failed_recoveries=10))
+    env = FR3Env(backend, twin._schedule, task.control_dt, start_q=start, limits=task.limits, workspace=task.workspace)
+    env.problems = twin.problems
+    model = task.make_planning_model(env, "mujoco")
+    try:
+        cost = TaskCost(task, model, env.scene)
+        sigma = torch.as_tensor(cfg.task.controller_defaults.sigma, dtype=torch.get_default_dtype())
+        controller = make_mppi(cfg, task, 8, sigma, 30.0, cost, Vanilla())
+        log = run_episodes(env, task, controller, None, cost, [0], 30, show_progress=False)
+    finally:
+        model.close()
+        env.close()
+    assert log.stopped is not None and "'joint_reflex'" in log.stopped and "recovery attempts used" in log.stopped
+    steps_run = log.states.shape[1] - 1
+    assert steps_run == 10  # the reflex at servo tick 200 comes in the eleventh 20 ms period, which never finished
+    assert log.ess_over_k.shape == (steps_run, 1) and np.isfinite(log.progress).all()
+    assert log.plant_info["stop_reason"] == log.stopped

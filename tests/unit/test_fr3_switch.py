@@ -103,3 +103,10 @@ def test_the_report_times_the_reach_and_measures_both_targets():
 def test_bad_configurations_are_refused_naming_the_key(overrides, message):
     with pytest.raises(ValueError, match=message):
         FR3SwitchTask(**overrides)
+
+
+def test_diagnostics_are_off_by_default_on_the_robot_and_on_on_the_twin():
+    """diagnostics: null takes the task's choice: their rollouts run between control periods, which the robot
+    would wait for."""
+    assert FR3SwitchTask(backend="twin").diagnostics_by_default is True
+    assert FR3SwitchTask(backend="franky", robot_host="172.16.0.2").diagnostics_by_default is False

@@ -1,5 +1,8 @@
 """The safety checks between the target endpoints: the workspace box along the interpolated and the homing
-path, the watchdog in lock-step, and the tracking check (measured against commanded joint positions)."""
+path, the watchdog in lock-step, the tracking check (measured against commanded joint positions), and plan
+time that leaves the runner's diagnostics out."""
+import time
+
 import numpy as np
 import pytest
 
@@ -89,3 +92,16 @@ def test_an_arm_that_follows_keeps_its_tracking_error_on_record_and_runs_on():
 def test_a_bad_tracking_limit_is_named():
     with pytest.raises(ValueError, match="max_tracking_error: expected a positive angle"):
         make_env(max_tracking_error=0.0)
+
+
+def test_time_off_the_control_path_is_left_out_of_the_plan_time():
+    env, _ = make_env()
+    env.reset()
+    with env.off_control_path():  # the runner's diagnostics
+        time.sleep(0.05)
+    env.step(action(HOME))
+    time.sleep(0.05)  # planning
+    env.step(action(HOME))
+    plans = env.trace().signals["plan_s"][0, 1:].numpy()
+    assert plans[0] < 0.04 and plans[1] >= 0.05
+    env.close()

@@ -16,6 +16,7 @@ def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool
                    arrays: dict[str, np.ndarray], wall: float, steps: int, device: torch.device) -> dict:
     """The results.json record of DESIGN.md section 3, plus seed, backend, ESS quartiles and timing."""
     choices = HydraConfig.get().runtime.choices
+    steps_run = int(log.states.shape[1] - 1)  # fewer than ``steps`` when the plant stopped early
     return {
         "task": choices.task, "ood": bool(cfg.task.ood), "scheme": choices.scheme,
         "prior": choices.prior if uses_prior else None, "seeds": cfg.seeds, "seed": cfg.seed,
@@ -23,7 +24,9 @@ def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool
         "lam": lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
         **episode_statistics(arrays),
         "wall_s": wall, "controller_s": log.timing["controller"], "diagnostics_s": log.timing["diagnostics"],
-        "plant_s": log.timing["plant"], **throughput(cfg.seeds * steps, wall, log.timing["controller"]),
+        "plant_s": log.timing["plant"], **throughput(cfg.seeds * steps_run, wall, log.timing["controller"]),
         "device": str(device), "backend": cfg.controller.backend, "version": __version__,
         **({"plant_info": log.plant_info} if log.plant_info else {}),
+        # A plant that ended the episodes early (a robot's safety stop): its reason, and the steps that ran.
+        "stopped": log.stopped, "steps_run": steps_run, "steps": steps,
     }

@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from torch_proxpi.app.statistics import ess_quartiles, reset_fraction
 from torch_proxpi.contract.prior import Prior
-from torch_proxpi.contract.task import Env, PlanningModel, Scene, Task
+from torch_proxpi.contract.task import Env, EpisodeStopped, PlanningModel, Scene, Task
 from torch_proxpi.mppi import MPPI
 from torch_proxpi.prior_plan import plan_of
 from torch_proxpi.weights import effective_sample_size, softmax_weights
@@ -86,14 +86,18 @@ class EpisodeLog:
     outline: Optional[np.ndarray] = None  # [B, P, 2] the robot at its collision (or final) step, for figures
     timing: dict[str, float] = field(default_factory=dict)  # seconds: controller, diagnostics, plant
     plant_info: dict = field(default_factory=dict)  # the trace's info: a hardware loop's timing and safety events
+    scheme_statistics: dict[str, np.ndarray] = field(default_factory=dict)  # each [N, B]: alpha_t (adaptive)
+    stopped: Optional[str] = None  # why the plant ended the episodes early (a robot's safety stop), or None
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Everything, for the compressed diagnostics file (what is absent is left out)."""
         fixed = {k: v for k, v in vars(self).items() if isinstance(v, np.ndarray)}
-        clash = (set(self.signals) | set(self.scene)) & set(fixed)
+        named = [*self.signals, *self.scene, *self.scheme_statistics]
+        clash = {n for n in named if named.count(n) > 1 or n in fixed}
         if clash:
-            raise ValueError(f"signal or scene names {sorted(clash)} clash with the log's own arrays")
-        return {**fixed, **self.signals, **self.scene}
+            raise ValueError(f"signal, scene or scheme statistic names {sorted(clash)} clash with each other or "
+                             f"with the log's own arrays")
+        return {**fixed, **self.signals, **self.scene, **self.scheme_statistics}
 
     def reset_fraction(self) -> Optional[float]:
         return reset_fraction(self.prior_cost, self.nominal_cost)
@@ -109,14 +113,15 @@ def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior],
     """Run ``steps`` control periods of every seed's episode.
 
     control_cost: what the controller scores its samples with (its ``rollout_cost``); the runner
-    keeps its scene, and the diagnostics', on the plant's current scene.
+    keeps its scene, and the diagnostics', on the plant's current scene. A plant that stops the episodes
+    early (EpisodeStopped: a robot's safety stop) ends the loop; the log holds what ran and the reason.
     """
     dtype, device = controller.sigma.dtype, controller.sigma.device
     state = env.reset().to(device, dtype)
     controller.reset(env.batch_size, seeds=seeds, nominal=task.initial_nominal(state, controller.horizon))
     if prior is not None:
         prior.reset(env.batch_size, seeds)
-    ess = []
+    ess, scheme_statistics, stopped = [], {}, None
     clock = {"controller": 0.0, "diagnostics": 0.0, "plant": 0.0}
     with torch.no_grad():
         for _ in tqdm(range(steps), desc=name, disable=not show_progress, leave=False):
@@ -127,8 +132,9 @@ def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior],
             prior_time = time.perf_counter() - start
             if diagnostics is not None:
                 start = time.perf_counter()
-                diagnostics.task_cost.scene = scene
-                diagnostics.before_update(state, controller.nominal, plan.actions if plan is not None else None)
+                with env.off_control_path():
+                    diagnostics.task_cost.scene = scene
+                    diagnostics.before_update(state, controller.nominal, plan.actions if plan is not None else None)
                 clock["diagnostics"] += time.perf_counter() - start
             start = time.perf_counter()
             action, info = controller(state, prior=plan)
@@ -136,22 +142,33 @@ def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior],
             # A scheme that executes one candidate forms no importance weights: its ESS is n/a.
             ess.append(info["ess"] / controller.num_samples if controller.scheme.forms_softmax_weights
                        else torch.full_like(info["ess"], float("nan")))
+            for key, value in controller.scheme.update_statistics().items():
+                scheme_statistics.setdefault(key, []).append(value)
             if diagnostics is not None:
                 start = time.perf_counter()
-                diagnostics.after_update(state, info, scored_task_cost=not controller.scheme.uses_residual_cost)
+                with env.off_control_path():
+                    diagnostics.after_update(state, info, scored_task_cost=not controller.scheme.uses_residual_cost)
                 clock["diagnostics"] += time.perf_counter() - start
             start = time.perf_counter()
-            state = env.step(action.to(torch.get_default_dtype()).cpu()).to(device, dtype)
-            clock["plant"] += time.perf_counter() - start
-    return episode_log(env, task, ess, diagnostics, clock)
+            try:
+                state = env.step(action.to(torch.get_default_dtype()).cpu()).to(device, dtype)
+            except EpisodeStopped as error:
+                stopped = str(error)
+                break
+            finally:
+                clock["plant"] += time.perf_counter() - start
+    return episode_log(env, task, ess, diagnostics, clock, scheme_statistics, stopped)
 
 
 def episode_log(env: Env, task: Task, ess: list[Tensor], diagnostics: Optional[Diagnostics],
-                clock: dict[str, float]) -> EpisodeLog:
-    def stacked(values: list[Tensor]) -> Optional[np.ndarray]:
-        return torch.stack(values).cpu().numpy() if values else None
-
+                clock: dict[str, float], scheme_statistics: Optional[dict[str, list[Tensor]]] = None,
+                stopped: Optional[str] = None) -> EpisodeLog:
     trace = env.trace()
+
+    def stacked(values: list[Tensor]) -> Optional[np.ndarray]:
+        # The replans whose action the plant executed: a stopped episode's last one never ran.
+        return torch.stack(values[:trace.steps]).cpu().numpy() if values else None
+
     scene = env.scene
     step = torch.where(trace.collision_step >= 0, trace.collision_step, torch.full_like(trace.collision_step, trace.steps))
     at_step = trace.states[torch.arange(trace.states.shape[0]), step]
@@ -170,4 +187,6 @@ def episode_log(env: Env, task: Task, ess: list[Tensor], diagnostics: Optional[D
         outline=outline.cpu().numpy() if outline is not None else None,
         timing=clock,
         plant_info=dict(trace.info),
+        scheme_statistics={k: stacked(v) for k, v in (scheme_statistics or {}).items()},
+        stopped=stopped,
     )

@@ -6,7 +6,7 @@ from typing import Optional
 import numpy as np
 
 # The log's arrays laid out [N replans, B seeds]; every other array has the seeds first.
-REPLAN_MAJOR = ("ess_over_k", "task_ess_over_k", "nominal_cost", "prior_cost")
+REPLAN_MAJOR = ("ess_over_k", "task_ess_over_k", "nominal_cost", "prior_cost", "alpha_t")
 
 
 def reset_fraction(prior_cost: Optional[np.ndarray], nominal_cost: Optional[np.ndarray]) -> Optional[float]:
@@ -28,7 +28,13 @@ def episode_statistics(arrays: dict[str, np.ndarray]) -> dict:
             "progress_std": float(np.std(progress)), "collisions": int(arrays["collided"].sum()),
             "ess_over_k_median": own[1] if own else None, "ess_over_k_quartiles": own,
             "task_ess_over_k_quartiles": ess_quartiles(arrays.get("task_ess_over_k")),
-            "reset_fraction": reset_fraction(arrays.get("prior_cost"), arrays.get("nominal_cost"))}
+            "reset_fraction": reset_fraction(arrays.get("prior_cost"), arrays.get("nominal_cost")),
+            **({"alpha_t": value_range(arrays["alpha_t"])} if "alpha_t" in arrays else {})}
+
+
+def value_range(values: np.ndarray) -> dict:
+    """Median, min and max over every replan and seed (alpha_t: the weight an adaptive scheme used)."""
+    return {"median": float(np.median(values)), "min": float(np.min(values)), "max": float(np.max(values))}
 
 
 def throughput(control_steps: int, wall_s: float, controller_s: float) -> dict:

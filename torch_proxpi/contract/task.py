@@ -18,8 +18,9 @@ from __future__ import annotations
 import dataclasses
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Optional, Protocol
+from typing import Any, ClassVar, ContextManager, Optional, Protocol
 
 import torch
 from torch import Tensor
@@ -104,6 +105,14 @@ class PlanningModel(Protocol):
         """Release threads or other resources."""
 
 
+class PlantError(RuntimeError):
+    """A plant that refused to start or stopped on its own (a robot's safety layer); ``str`` is the reason."""
+
+
+class EpisodeStopped(PlantError):
+    """Raised by ``Env.step`` when the plant ended the episode early; what ran until then stays in its trace."""
+
+
 class Env(ABC):
     """The plant: B episodes stepped together, one per seed.
 
@@ -143,6 +152,11 @@ class Env(ABC):
 
     def close(self) -> None:
         """Release the plant (threads, a robot connection)."""
+
+    def off_control_path(self) -> ContextManager[None]:
+        """Around work between two steps that is not planning (the runner's diagnostics): a plant that
+        times its planner (a robot's plan time) leaves it out; the robot still waits for it."""
+        return nullcontext()
 
 
 class Task(ABC):
@@ -209,6 +223,12 @@ class Task(ABC):
         """What a learned prior of this task depends on (the plant, its in-distribution world), as plain
         JSON-like values; a checkpoint records them and refuses to load on a task where they differ."""
         return None
+
+    @property
+    def diagnostics_by_default(self) -> bool:
+        """Whether a run records diagnostics when ``diagnostics`` is left unset: their extra rollouts run
+        between control periods, which a robot waits for (the FR3 switch turns them off on the robot)."""
+        return True
 
     def lam_for(self, scheme: str) -> float:
         """The task's temperature for ``scheme`` (Table I gives the Go2's ProxPI its own)."""
