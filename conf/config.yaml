@@ -1,6 +1,7 @@
 # python -m torch_proxpi [task=nav2d] [task.ood=true] [scheme=proxpi] [seeds=50] ...
 defaults:
-  - _self_       # first: a task config may change an app default below (fr3_switch: seeds 1)
+  - app_schema   # the types of the keys below and of controller's (torch_proxpi/app/schema.py)
+  - _self_       # next: a task config may change an app default below (fr3_switch: seeds 1)
   - prior: sac   # before task: a task config may override it with its own prior (fr3_obstacle: flow)
   - task: nav2d
   - scheme: proxpi
@@ -11,9 +12,11 @@ seed: 0          # the first seed: a run uses seed .. seed + seeds - 1
 device: cpu
 threads: 1       # torch CPU threads: the batches are small, and more threads than cores stall each other
 show_progress: true
-diagnostics: true  # S(U^-), S(U_p) and the common-cost ESS per replan, off the control path (timed apart)
+diagnostics: null  # S(U^-), S(U_p) and the common-cost ESS per replan, timed apart; null: the task's choice
+                   # (on, except on the robot: fr3_switch with task.backend=franky, which would wait for them)
 render: false    # true: seed<first>.mp4 of the first seed's episode in the run folder (MuJoCo offscreen)
 resume: true     # skip a run whose valid results.json is already in its output dir
+debug: false     # true (or env TORCH_PROXPI_DEBUG=1): an error shows its full traceback, not one line
 
 hydra:
   callbacks:

@@ -1,6 +1,7 @@
 """The app end to end: `python -m torch_proxpi` on real MuJoCo with the committed SAC priors."""
 import hashlib
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -34,6 +35,19 @@ def test_a_run_writes_results_and_diagnostics(tmp_path):
         assert diagnostics["ess_over_k"].shape == (30, 2)
         assert diagnostics["positions"].shape == (2, 31, 2)
         assert diagnostics["outline"].shape == (2, 5, 2) and diagnostics["collision_step"].shape == (2,)
+
+
+def test_the_adaptive_scheme_records_the_weight_it_used_per_update(tmp_path):
+    out = tmp_path / "run"
+    done = app("task=nav2d", "scheme=proxpi_adaptive", *SHORT, f"hydra.run.dir={out}")
+    assert done.returncode == 0, done.stderr
+    record = json.loads((out / "results.json").read_text())
+    with np.load(out / "diagnostics.npz") as diagnostics:
+        alpha_t = diagnostics["alpha_t"]
+    assert alpha_t.shape == (30, 2) and np.all((alpha_t > 0) & (alpha_t <= record["alpha"]))
+    assert record["alpha_t"] == {"median": pytest.approx(float(np.median(alpha_t))),
+                                 "min": pytest.approx(float(alpha_t.min())), "max": pytest.approx(float(alpha_t.max()))}
+    assert record["stopped"] is None and record["steps_run"] == 30
 
 
 def test_results_carry_their_provenance(tmp_path):
@@ -97,13 +111,31 @@ def test_resume_reruns_when_the_checkpoint_changed(tmp_path):
     ("controller.samples=3", "controller.samples"),
     ("seeds=0", "seeds must be >= 1, got 0"),
     ("prior.checkpoint=/nonexistent/nav2d_sac.pt", "python -m torch_proxpi.priors.train_sac task=nav2d"),
+    # Values of the wrong type, as a new user would try them: the key and the type it expects, one line.
+    ("seeds=2.5", "error: Error merging override seeds=2.5: Value '2.5' of type 'float' could not be converted "
+                  "to Integer (key seeds)"),
+    ("task.ood=maybe", "error: task.ood: expected a boolean (true or false), got 'maybe' of type str"),
+    ("render=maybe", "Value 'maybe' is not a valid bool (type str) (key render)"),
+    ("controller.K=abc", "could not be converted to Integer (key controller.K)"),
 ])
 def test_bad_input_is_a_short_error_and_no_results(tmp_path, override, message):
     out = tmp_path / "run"
     done = app(override, *[s for s in SHORT if not s.startswith(override.split("=")[0])], f"hydra.run.dir={out}")
     assert done.returncode != 0
     assert message in done.stderr + done.stdout
+    assert "Traceback" not in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert "debug=true or TORCH_PROXPI_DEBUG=1 shows the traceback" in done.stderr
     assert not (out / "results.json").exists()
+
+
+@pytest.mark.parametrize("extra, env", [(["debug=true"], {}), ([], {"TORCH_PROXPI_DEBUG": "1"})])
+@pytest.mark.parametrize("override", ["seeds=2.5", "task.ood=maybe", "seeds=0"])
+def test_debug_shows_the_full_traceback_of_the_same_error(tmp_path, extra, env, override):
+    done = subprocess.run([sys.executable, "-m", "torch_proxpi", override, *extra, *SHORT[1:],
+                           f"hydra.run.dir={tmp_path / 'run'}"], capture_output=True, text=True,
+                          env={**os.environ, **env}, timeout=600)
+    assert done.returncode != 0 and "Traceback (most recent call last)" in done.stderr
+    assert override.split("=")[0] in done.stderr
 
 
 def test_an_output_dir_that_cannot_be_written_is_refused(tmp_path):

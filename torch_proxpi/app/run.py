@@ -15,6 +15,7 @@ from torch_proxpi.app.identity import PACKAGE_DIR, finished_run, run_identity
 from torch_proxpi.app.provenance import file_hashes, git_commit
 from torch_proxpi.app.record import results_record
 from torch_proxpi.app.results import write_diagnostics, write_results
+from torch_proxpi.app.schema import check_task_keys
 from torch_proxpi.app.runner import Diagnostics, EpisodeLog, TaskCost, run_episodes
 from torch_proxpi.contract.prior import episode_info, has_log_prob
 from torch_proxpi.contract.task import Task, temperature_for
@@ -27,6 +28,7 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
         raise ValueError(f"seeds must be >= 1, got {cfg.seeds}")
     if cfg.threads < 1:
         raise ValueError(f"threads must be >= 1, got {cfg.threads}")
+    check_task_keys(cfg.task)
     torch.set_num_threads(cfg.threads)
     identity = run_identity(cfg)
     if cfg.resume and (record := finished_run(output_dir, identity)) is not None:
@@ -56,7 +58,8 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
         lam = temperature_for(cfg.controller.lam, scheme_name)
         controller = make_mppi(cfg, task, cfg.controller.K, task_sigma * cfg.controller.sigma_scale, lam,
                                control_cost, scheme).to(device)
-        diagnostics = Diagnostics(task_cost, task.lam_for("vanilla")) if cfg.diagnostics else None
+        record_diagnostics = task.diagnostics_by_default if cfg.diagnostics is None else cfg.diagnostics
+        diagnostics = Diagnostics(task_cost, task.lam_for("vanilla")) if record_diagnostics else None
 
         start = time.perf_counter()
         log = run_episodes(env, task, controller, prior, control_cost, seeds, task.episode_steps, diagnostics,
