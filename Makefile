@@ -1,30 +1,40 @@
-# `make run`: set up a virtual environment and run the main job (default task, CPU).
-# `make test`: set up the same environment and run every test.
+# `make run`: set up a virtual environment with what the headline needs (the demo extra) and run it.
+# `make test`: set up the full environment (every extra the tests exercise) and run every test.
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-STAMP := $(VENV)/.installed
+DEMO_STAMP := $(VENV)/.installed-demo
+FULL_STAMP := $(VENV)/.installed
 
-.PHONY: setup run test test-unit bench
+.PHONY: setup setup-demo run test test-unit bench
 
-$(STAMP): pyproject.toml constraints.txt
+$(BIN)/python:
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -c constraints.txt -e ".[all,robot-sim,test]"
-	touch $(STAMP)
 
-setup: $(STAMP)
+# The headline: nav2d's MuJoCo plant, its SAC prior (plain torch) and the report's figures.
+$(DEMO_STAMP): pyproject.toml constraints.txt | $(BIN)/python
+	$(BIN)/pip install --quiet -c constraints.txt -e ".[demo]"
+	touch $@
+
+# Everything: the demo's packages are among them.
+$(FULL_STAMP): pyproject.toml constraints.txt | $(BIN)/python
+	$(BIN)/pip install --quiet -c constraints.txt -e ".[all,robot-sim,test]"
+	touch $@ $(DEMO_STAMP)
+
+setup-demo: $(DEMO_STAMP)
+setup: $(FULL_STAMP)
 
 # The paper's headline: nav2d with the unseen obstacle, vanilla / warm-start / ProxPI, 50 seeds, then the report.
-run: $(STAMP)
+run: $(DEMO_STAMP)
 	$(BIN)/python -m torch_proxpi +experiment=headline
 	$(BIN)/python -m torch_proxpi.report outputs/headline
 
-test: $(STAMP)
+test: $(FULL_STAMP)
 	$(BIN)/python -m pytest
 
-test-unit: $(STAMP)
+test-unit: $(FULL_STAMP)
 	$(BIN)/python -m pytest -m "not integration"
 
-bench: $(STAMP)
+bench: $(FULL_STAMP)
 	$(BIN)/python benchmarks/bench_improve.py
