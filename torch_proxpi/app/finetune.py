@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import copy
 import time
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 from torch_proxpi import __version__
 from torch_proxpi.app.build import learned_prior_config, make_mppi, resolve_device
@@ -104,6 +105,21 @@ def controller_for(cfg: DictConfig, task: Task, scheme: Scheme, name: str, cost:
                      temperature_for(cfg.controller.lam, name), cost, scheme)
 
 
+def compared_schemes(cfg: DictConfig, scheme_name: str, compare) -> dict[str, Scheme]:
+    """The run's scheme and each compared one, built from its own config (conf/scheme/<name>.yaml) resolved
+    against this run's: the task's Table I values (alpha), as a run with scheme=<name> would get them."""
+    schemes = {scheme_name: instantiate(cfg.scheme)}
+    for name in compare:
+        path = resources.files("torch_proxpi.conf") / "scheme" / f"{name}.yaml"
+        if name not in SCHEMES or not path.is_file():
+            raise ValueError(f"finetune.compare: expected scheme names of conf/scheme ({sorted(SCHEMES)}), got {name!r}")
+        run = copy.deepcopy(cfg)
+        with open_dict(run):
+            run.scheme = OmegaConf.create(path.read_text())
+        schemes[name] = instantiate(run.scheme)
+    return schemes
+
+
 def tune(cfg: DictConfig, task: Task, prior: Prior, scheme_name: str, loss_name: str, seeds: list[int],
          device: torch.device) -> dict:
     """Online fine-tuning over ``finetune.episodes`` OOD episodes of ``seeds``: one optimizer step per replan."""
@@ -121,8 +137,10 @@ def tune(cfg: DictConfig, task: Task, prior: Prior, scheme_name: str, loss_name:
             cost = TaskCost(task, model, env.scene.to(device, dtype))
             controller = controller_for(cfg, task, scheme, scheme_name, cost).to(device)
             tuner = PriorFineTuner(ThroughController(controller, prior, cost), loss, optimizer, ft.max_grad_norm)
-            tuner.stepper.reset(len(seeds), [s + EPISODE_NOISE_STRIDE * episode for s in seeds])
             state = env.reset().to(device, dtype)
+            # The loop evaluation runs (run_episodes): the task's initial nominal, not zeros.
+            tuner.stepper.reset(len(seeds), [s + EPISODE_NOISE_STRIDE * episode for s in seeds],
+                                nominal=task.initial_nominal(state, controller.horizon))
             for _ in range(task.episode_steps):
                 scene = env.scene.to(device, dtype)
                 cost.scene = scene
@@ -161,7 +179,7 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     if set(tune_seeds) & set(confirm_seeds):
         raise ValueError(f"finetune.confirm_seed={ft.confirm_seed}: the confirmation seeds overlap the tuning "
                          f"seeds {cfg.seed}..{cfg.seed + cfg.seeds - 1}")
-    compared = {scheme_name: instantiate(cfg.scheme), **{name: SCHEMES[name]() for name in ft.compare}}
+    compared = compared_schemes(cfg, scheme_name, ft.compare)
     evaluate = Evaluation(cfg, task, compared, {"tune": tune_seeds, "confirm": confirm_seeds}, device)
 
     start = time.perf_counter()

@@ -9,7 +9,7 @@ proximal term, a warm-start's sample centre) keeps its graph.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Callable, Optional, Sequence
 
 import torch
 from torch import Tensor
@@ -45,9 +45,11 @@ class ThroughController:
         self.prior = prior
         self.sample_cost = sample_cost
 
-    def reset(self, batch_size: int, seeds: Sequence[int]) -> None:
-        """Start B episodes: the controller's zero nominal and per-seed noise, the prior's history."""
-        self.controller.reset(batch_size, seeds=list(seeds))
+    def reset(self, batch_size: int, seeds: Sequence[int], nominal: Optional[Tensor] = None) -> None:
+        """Start B episodes: the controller's nominal (``nominal`` [B, T, nu]: the task's initial nominal, as
+        evaluation starts from; None: zeros, right only for torques and velocities) and per-seed noise, the
+        prior's history."""
+        self.controller.reset(batch_size, seeds=list(seeds), nominal=nominal)
         self.prior.reset(batch_size, list(seeds))
 
     def step(self, state: Tensor, scene: Scene, advance: bool = True) -> ControllerOutput:

@@ -1,0 +1,70 @@
+"""The fine-tuning experiment runs the loop evaluation runs: the task's initial nominal, and every compared
+scheme at the task's Table I values (as a run with scheme=<name> gets them)."""
+import torch
+from hydra import compose, initialize_config_module
+from hydra.utils import instantiate
+
+from torch_proxpi.app import finetune as app_finetune
+from torch_proxpi.app.build import learned_prior_config
+from torch_proxpi.finetune import ThroughController
+
+from .test_finetune import B, SEEDS, T, problem
+
+
+def config(*overrides):
+    with initialize_config_module("torch_proxpi.conf", version_base="1.3"):
+        return compose("config", overrides=["+experiment=finetune", *overrides])
+
+
+def test_through_controller_reset_starts_from_the_nominal_it_is_given():
+    task, prior, controller, cost, state, scene = problem()
+    nominal = torch.full((B, T, 3), 0.25, dtype=torch.float64)
+    stepper = ThroughController(controller, prior, cost)
+    stepper.reset(B, SEEDS, nominal=nominal)
+    assert torch.equal(controller.nominal, nominal)
+    stepper.reset(B, SEEDS)
+    assert not controller.nominal.any()  # None: zeros, as MPPI.reset
+
+
+def test_compared_schemes_get_the_tasks_table_i_values_not_class_defaults():
+    cfg = config("task=nav2d", "scheme=vanilla", "finetune.compare=[proxpi,proxpi_adaptive,warmstart]")
+    schemes = app_finetune.compared_schemes(cfg, "vanilla", cfg.finetune.compare)
+    assert set(schemes) == {"vanilla", "proxpi", "proxpi_adaptive", "warmstart"}
+    alpha = cfg.task.controller_defaults.alpha
+    assert alpha != 1.0  # the class default, which the experiment used to get
+    assert schemes["proxpi"].alpha == alpha and schemes["proxpi_adaptive"].alpha == alpha
+
+
+def test_an_unknown_compared_scheme_is_named():
+    cfg = config("task=nav2d")
+    try:
+        app_finetune.compared_schemes(cfg, "proxpi", ["greedy"])
+    except ValueError as error:
+        assert "finetune.compare" in str(error) and "'greedy'" in str(error)
+    else:
+        raise AssertionError("expected a ValueError")
+
+
+def test_tuning_episodes_start_from_the_tasks_initial_nominal(monkeypatch):
+    """FR3 joint-position targets: the tuning episode's nominal holds the start posture, not zeros."""
+    cfg = config("task=fr3_obstacle", "seeds=1", "task.episode_steps=1", "finetune.episodes=1",
+                 "controller.K=8")
+    task = instantiate(cfg.task, _convert_="all")
+    prior = instantiate(learned_prior_config(cfg.prior), task=task, horizon=cfg.controller.T)
+    started = []
+    reset = ThroughController.reset
+
+    def recording_reset(self, batch_size, seeds, nominal=None):
+        started.append(None if nominal is None else nominal.clone())
+        reset(self, batch_size, seeds, nominal)
+
+    monkeypatch.setattr(ThroughController, "reset", recording_reset)
+    app_finetune.tune(cfg, task, prior, "proxpi", "distill_actions", [0], torch.device("cpu"))
+    env = task.make_env([0], ood=True)
+    try:
+        start = env.reset()
+    finally:
+        env.close()
+    assert len(started) == 1 and started[0] is not None
+    assert torch.allclose(started[0], task.initial_nominal(start, cfg.controller.T).to(started[0].dtype))
+    assert started[0].abs().sum() > 0
