@@ -49,7 +49,7 @@ def test_a_short_run_records_progress_timing_and_the_path(tmp_path):
     assert done.returncode == 0, done.stderr
     record = json.loads((out / "results.json").read_text())
     assert record["task"] == "fr3_switch" and record["prior"] == "act" and record["seeds"] == 1
-    assert 0.0 <= record["progress"][0] <= 1.0 and record["collisions"] == 0
+    assert len(record["progress"]) == 1 and record["collisions"] == 0  # reaching it: the test below
     timing = record["plant_info"]
     assert timing["realtime"] is False and timing["planning_hz"] > 0 and timing["missed_deadlines"] == 0
     assert timing["rejected_targets"] == 0 and timing["stop_reason"] is None
@@ -61,6 +61,26 @@ def test_a_short_run_records_progress_timing_and_the_path(tmp_path):
                             timeout=300)
     assert report.returncode == 0, report.stderr
     assert (out / "switch_fr3_switch_seed0.png").exists() and "| ProxPI | 0 |" in (out / "report.md").read_text()
+
+
+def test_proxpi_reaches_the_switched_target_and_warm_start_stays_at_the_old_one(tmp_path):
+    """Switch at 1.5 s of a 4 s episode (seed 0). Measured here: ProxPI and the adaptive ProxPI end 1 mm from the
+    switched target (at most 11 mm over the scored final 25%), progress 0.957; warm-start, pulled back onto the
+    prior's training target, ends 5.6 cm from it and 30.9 cm from the switched one, progress 0.157."""
+    done = app("-m", "task=fr3_switch", "scheme=proxpi,proxpi_adaptive,warmstart", "task.episode_steps=200",
+               "task.switch_time=1.5", "show_progress=false", "threads=1", f"hydra.sweep.dir={tmp_path}")
+    assert done.returncode == 0, done.stderr[-3000:]
+    final = {}
+    for path in tmp_path.rglob("results.json"):
+        record = json.loads(path.read_text())
+        with np.load(path.parent / "diagnostics.npz") as diagnostics:
+            final[record["scheme"]] = (diagnostics["ee_pos"][0, -1], record["progress"][0])
+    for scheme in ("proxpi", "proxpi_adaptive"):
+        position, progress = final[scheme]
+        assert np.linalg.norm(position - target_reach.SWITCH_TARGET_POS) < 0.03 and progress > 0.8, scheme
+    position, progress = final["warmstart"]
+    assert np.linalg.norm(position - target_reach.TARGET_POS) < 0.12 and progress < 0.4
+    assert np.linalg.norm(position - target_reach.SWITCH_TARGET_POS) > 0.2
 
 
 @pytest.mark.parametrize("overrides, message", [
