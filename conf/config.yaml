@@ -13,7 +13,7 @@ device: cpu
 threads: 1       # torch CPU threads: the batches are small, and more threads than cores stall each other
 show_progress: true
 diagnostics: null  # S(U^-), S(U_p) and the common-cost ESS per replan, timed apart; null: the task's choice
-                   # (on, except on the robot: fr3_switch with task.backend=franky, which would wait for them)
+                   # (on, except on the robot: fr3_switch with task.robot=franky, which would wait for them)
 render: false    # true: seed<first>.mp4 of the first seed's episode in the run folder (MuJoCo offscreen)
 resume: true     # skip a run whose valid results.json is already in its output dir
 debug: false     # true (or env TORCH_PROXPI_DEBUG=1): an error shows its full traceback, not one line

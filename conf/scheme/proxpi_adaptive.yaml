@@ -2,4 +2,4 @@
 # of the same samples (torch_proxpi/schemes/adaptive.py has the rule, its reasoning and its guarantee).
 _target_: torch_proxpi.schemes.AdaptiveProxPI
 alpha: ${task.controller_defaults.alpha}   # the base (largest) weight: Table I value of the task
-tolerance: null   # task-cost excess the prior may leave at the fixed point; null: one temperature (ProxPI's lambda)
+tolerance: null   # task-cost excess the prior may leave at the fixed point; null: one temperature, the run's lambda

@@ -6,6 +6,7 @@ from hydra.utils import instantiate
 
 from torch_proxpi.app import finetune as app_finetune
 from torch_proxpi.app.build import learned_prior_config
+from torch_proxpi.app.settings import ControllerSettings
 from torch_proxpi.finetune import ThroughController
 
 from .test_finetune import B, SEEDS, T, problem
@@ -28,7 +29,8 @@ def test_through_controller_reset_starts_from_the_nominal_it_is_given():
 
 def test_compared_schemes_get_the_tasks_table_i_values_not_class_defaults():
     cfg = config("task=nav2d", "scheme=vanilla", "finetune.compare=[proxpi,proxpi_adaptive,warmstart]")
-    schemes = app_finetune.compared_schemes(cfg, "vanilla", cfg.finetune.compare)
+    settings = ControllerSettings.resolve(cfg, instantiate(cfg.task, _convert_="all"), "vanilla")
+    schemes = app_finetune.compared_schemes(cfg, settings, cfg.finetune.compare)
     assert set(schemes) == {"vanilla", "proxpi", "proxpi_adaptive", "warmstart"}
     alpha = cfg.task.controller_defaults.alpha
     assert alpha != 1.0  # the class default, which the experiment used to get
@@ -37,8 +39,9 @@ def test_compared_schemes_get_the_tasks_table_i_values_not_class_defaults():
 
 def test_an_unknown_compared_scheme_is_named():
     cfg = config("task=nav2d")
+    settings = ControllerSettings.resolve(cfg, instantiate(cfg.task, _convert_="all"), "proxpi")
     try:
-        app_finetune.compared_schemes(cfg, "proxpi", ["greedy"])
+        app_finetune.compared_schemes(cfg, settings, ["greedy"])
     except ValueError as error:
         assert "finetune.compare" in str(error) and "'greedy'" in str(error)
     else:
@@ -59,7 +62,8 @@ def test_tuning_episodes_start_from_the_tasks_initial_nominal(monkeypatch):
         reset(self, batch_size, seeds, nominal)
 
     monkeypatch.setattr(ThroughController, "reset", recording_reset)
-    app_finetune.tune(cfg, task, prior, "proxpi", "distill_actions", [0], torch.device("cpu"))
+    settings = ControllerSettings.resolve(cfg, task, "proxpi")
+    app_finetune.tune(cfg, task, settings, prior, "distill_actions", [0], torch.device("cpu"))
     env = task.make_env([0], ood=True)
     try:
         start = env.reset()

@@ -5,8 +5,9 @@ from hydra import compose, initialize_config_module
 from hydra.utils import instantiate
 
 from torch_proxpi import MPPI, PriorPlan, schemes, theory
+from torch_proxpi.app.build import build_scheme
+from torch_proxpi.app.settings import ControllerSettings
 from torch_proxpi.schemes.adaptive import AdaptiveProxPI, adaptive_weight
-from torch_proxpi.contract.task import temperature_for
 from .quadratic import random_spd
 
 T, NU, K = 4, 2, 64
@@ -156,14 +157,20 @@ def test_bad_settings_are_refused():
         AdaptiveProxPI(alpha=1.0, tolerance=0.0)
 
 
-@pytest.mark.parametrize("task", ["reach2d", "go2_rear"])
-def test_the_config_registers_it_with_the_task_alpha_and_one_proxpi_temperature_as_tolerance(task):
-    """go2_rear's lam is a mapping {default: 10, proxpi: 2}: the scheme takes ProxPI's entry, not vanilla's."""
+def test_the_config_registers_it_with_the_task_alpha_and_the_run_temperature_as_tolerance():
+    for lam, expected in (([], None), (["controller.lam={default: 10.0, proxpi_adaptive: 2.0}"], 2.0)):
+        with initialize_config_module("torch_proxpi.conf", version_base="1.3"):
+            cfg = compose("config", overrides=["task=reach2d", "scheme=proxpi_adaptive", *lam])
+        settings = ControllerSettings.resolve(cfg, instantiate(cfg.task, _convert_="all"), "proxpi_adaptive")
+        scheme = build_scheme(cfg.scheme, settings)
+        assert isinstance(scheme, schemes.SCHEMES["proxpi_adaptive"])
+        assert scheme.alpha == cfg.task.controller_defaults.alpha
+        assert scheme.tolerance == settings.lam == (expected or cfg.controller.lam)
+
+
+def test_on_go2_it_takes_proxpis_temperature_not_vanillas():
+    """go2_rear's lam is {default: 10, proxpi: 2}: the adaptive ProxPI is a ProxPI, so 2."""
     with initialize_config_module("torch_proxpi.conf", version_base="1.3"):
-        cfg = compose("config", overrides=[f"task={task}", "scheme=proxpi_adaptive"])
-    scheme = instantiate(cfg.scheme)
-    assert isinstance(scheme, schemes.SCHEMES["proxpi_adaptive"])
-    assert scheme.alpha == cfg.task.controller_defaults.alpha and scheme.tolerance is None
-    assert temperature_for(cfg.controller.lam, "proxpi_adaptive") == temperature_for(cfg.controller.lam, "proxpi")
-    if task == "go2_rear":
-        assert temperature_for(cfg.controller.lam, "proxpi_adaptive") == 2.0
+        cfg = compose("config", overrides=["task=go2_rear", "scheme=proxpi_adaptive"])
+    settings = ControllerSettings.resolve(cfg, instantiate(cfg.task, _convert_="all"), "proxpi_adaptive")
+    assert settings.lam == 2.0 and build_scheme(cfg.scheme, settings).tolerance == 2.0

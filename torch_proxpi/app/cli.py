@@ -49,6 +49,11 @@ def run_config(cfg: DictConfig) -> float:
     """Returns the mean progress, the objective of Hydra's Optuna sweeper."""
     output_dir = Path(HydraConfig.get().runtime.output_dir)
     try:
+        if cfg.get("paper") is not None:  # +experiment=paper: a driver of the other experiments
+            from torch_proxpi.app.paper import run_paper
+
+            run_paper(cfg)
+            return 0.0
         record = run(cfg, output_dir)
     except (ValueError, FileNotFoundError, InstantiationException, PlantError) as error:
         if debug_requested(cfg):

@@ -26,6 +26,7 @@ class ControllerKeys:
     noise: str = MISSING
     knots: Optional[int] = MISSING
     backend: str = MISSING
+    compile: bool = MISSING
 
 
 @dataclass
@@ -44,6 +45,7 @@ class AppKeys:
     prior: Any = MISSING
     scheme: Any = MISSING
     finetune: Any = None  # +experiment=finetune
+    paper: Any = None  # +experiment=paper
 
 
 def register_schema() -> None:
