@@ -111,11 +111,11 @@ def test_a_robot_that_stops_mid_episode_leaves_a_record_of_what_ran_and_why():
         cfg = compose("config", overrides=["task=fr3_switch", "task.episode_steps=30", "task.switch_time=0.3",
                                            "controller.K=8"])
     task = instantiate(cfg.task, _convert_="all")
-    twin = task.make_env([0])  # for its scene schedule and the problems the planning model compiles
-    start = twin.problems[0].qpos
+    twin = task.make_env([0])  # for its scene schedule (the training target, then the switched one)
+    start = task.problems([0], ood=True)[0].qpos
     backend = FakeBackend(initial_q=start, faults=Faults(reflex_at={200: "joint_reflex"}, failed_recoveries=10))
     env = FR3Env(backend, twin._schedule, task.control_dt, start_q=start, limits=task.limits, workspace=task.workspace)
-    env.problems = twin.problems
+    twin.close()
     model = task.make_planning_model(env, "mujoco")
     try:
         cost = TaskCost(task, model, env.scene)
