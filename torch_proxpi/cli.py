@@ -17,6 +17,7 @@ from torch_proxpi import __version__
 from torch_proxpi.mppi import MPPI
 from torch_proxpi.priors.base import Prior, episode_info, has_log_prob
 from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
+from torch_proxpi.priors.requery import requeried
 from torch_proxpi.provenance import config_hash, file_hashes, files_unchanged, git_commit, result_config
 from torch_proxpi.results import RESULTS_NAME, read_results, write_diagnostics, write_results
 from torch_proxpi.runner import Diagnostics, EpisodeLog, TaskCost, episode_statistics, run_episodes, throughput
@@ -24,6 +25,7 @@ from torch_proxpi.schemes import Scheme
 from torch_proxpi.tasks.base import Task, temperature_for
 
 INTERPOLATION_KEYS = ("rho", "reference", "reference_samples", "reference_iterations")
+EXECUTION_KEYS = ("requery_every",)  # how the runner executes the prior (priors/requery.py), not what builds it
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
@@ -35,8 +37,8 @@ def resolve_device(name: str) -> torch.device:
 
 
 def learned_prior_config(prior_cfg: DictConfig) -> dict:
-    """The prior config less the interpolation keys: what builds the learned prior itself."""
-    return {k: v for k, v in prior_cfg.items() if k not in INTERPOLATION_KEYS}
+    """The prior config less the interpolation and execution keys: what builds the learned prior itself."""
+    return {k: v for k, v in prior_cfg.items() if k not in INTERPOLATION_KEYS + EXECUTION_KEYS}
 
 
 def make_mppi(cfg: DictConfig, task: Task, num_samples: int, sigma: torch.Tensor, temperature: float,
@@ -48,12 +50,14 @@ def make_mppi(cfg: DictConfig, task: Task, num_samples: int, sigma: torch.Tensor
 
 
 def build_prior(cfg: DictConfig, task: Task, sigma: torch.Tensor, task_cost: TaskCost) -> Prior:
-    """The configured learned prior, wrapped in the interpolation of eq. 28 when prior.rho is set.
+    """The configured learned prior, queried every prior.requery_every control steps (priors/requery.py),
+    wrapped in the interpolation of eq. 28 when prior.rho is set.
 
     The reference of eq. 28 is a vanilla MPPI at the task's own sigma and (vanilla) lambda, with
     reference_samples rollouts and reference_iterations updates per replan, "fresh" or "carried" (prior.reference).
     """
-    learned = instantiate(learned_prior_config(cfg.prior), task=task, horizon=cfg.controller.T)
+    learned = requeried(instantiate(learned_prior_config(cfg.prior), task=task, horizon=cfg.controller.T),
+                        cfg.prior.get("requery_every", 1))
     rho = cfg.prior.get("rho")
     if rho is None:
         return learned
@@ -158,6 +162,7 @@ def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool
         "prior": choices.prior if uses_prior else None, "seeds": cfg.seeds, "seed": cfg.seed,
         "K": cfg.controller.K, "T": cfg.controller.T, "sigma_scale": cfg.controller.sigma_scale,
         "lam": lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
+        "requery_every": cfg.prior.get("requery_every", 1) if uses_prior else None,
         **episode_statistics(arrays),
         "wall_s": wall, "controller_s": log.timing["controller"], "diagnostics_s": log.timing["diagnostics"],
         "plant_s": log.timing["plant"], **throughput(cfg.seeds * steps, wall, log.timing["controller"]),

@@ -5,3 +5,5 @@
 _target_: torch_proxpi.priors.act.prior.load_act_prior
 # null: the committed priors/checkpoints/fr3_act (its training.json holds the command that made it)
 checkpoint: null
+# control steps between the prior's queries; the plan is shifted in between (1: re-queried every replan; priors/requery.py)
+requery_every: 1

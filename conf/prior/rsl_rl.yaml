@@ -8,3 +8,5 @@ deploy: ???                # its deploy.yaml (train_rsl_rl writes one beside the
 command: [0.0, 0.0, 0.0]   # (vx [m/s], vy [m/s], wz [rad/s]) the policy is asked to track
 activation: elu            # the actor's hidden activation (rsl-rl's default)
 rho: null                  # eq. 28 interpolation: not used on these platforms
+# control steps between the prior's queries; the plan is shifted in between (1: re-queried every replan; priors/requery.py)
+requery_every: 1

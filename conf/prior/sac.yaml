@@ -14,3 +14,5 @@ rho: null
 reference: carried
 reference_samples: 128
 reference_iterations: null   # MPPI updates per replan; null: the reading's own, 1 carried, T (horizon) fresh
+# control steps between the prior's queries; the plan is shifted in between (1: re-queried every replan; priors/requery.py)
+requery_every: 1

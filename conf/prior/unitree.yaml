@@ -5,3 +5,5 @@ _target_: torch_proxpi.priors.unitree.load_unitree_prior
 command: [0.0, 0.0, 0.0]   # (vx [m/s], vy [m/s], wz [rad/s]) the policy is asked to track
 directory: null            # null: $UNITREE_RL_LAB_ROOT/<robot folder>, else ../shared/priors/unitree_rl_lab beside the checkout
 rho: null                  # eq. 28 interpolation: not used on these platforms
+# control steps between the prior's queries; the plan is shifted in between (1: re-queried every replan; priors/requery.py)
+requery_every: 1

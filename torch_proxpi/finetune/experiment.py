@@ -155,6 +155,9 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     task: Task = instantiate(cfg.task, _convert_="all")
     if cfg.prior.get("rho") is not None:
         raise ValueError("finetune tunes the learned prior itself: prior.rho (the interpolation of eq. 28) must be null")
+    if cfg.prior.get("requery_every", 1) != 1:
+        raise ValueError(f"finetune differentiates through a prior queried at every replan: prior.requery_every="
+                         f"{cfg.prior.requery_every} must be 1")
     base_prior = instantiate(learned_prior_config(cfg.prior), task=task, horizon=cfg.controller.T)
     tune_seeds = list(range(cfg.seed, cfg.seed + cfg.seeds))
     confirm_seeds = list(range(ft.confirm_seed, ft.confirm_seed + cfg.seeds))
