@@ -7,7 +7,7 @@ from pathlib import Path
 import torch
 from torch import Tensor, nn
 
-from torch_proxpi.priors.flow_matching.checkpoint import DEFAULT_CHECKPOINT, load_flow
+from torch_proxpi.priors.flow_matching.checkpoint import CHECKPOINT_DIR, DEFAULT_CHECKPOINT, load_flow
 from torch_proxpi.priors.flow_matching.model import PlanFlow, condition_features
 from torch_proxpi.tasks.fr3.kinematics import end_effector_pose, fr3_chain
 from torch_proxpi.tasks.fr3.task import FR3ObstacleTask, PoseScene
@@ -49,15 +49,21 @@ class FlowPrior(nn.Module):
         return self.flow.sample(condition, q, noise.to(q))
 
 
+def committed_or_path(checkpoint: Path) -> Path:
+    """A bare file name is one of the committed checkpoints; anything with a folder is a path."""
+    return CHECKPOINT_DIR / checkpoint if checkpoint.parent == Path(".") else checkpoint
+
+
 def load_flow_prior(task: FR3ObstacleTask, horizon: int, checkpoint: str | None = None,
                     allow_task_mismatch: bool = False) -> FlowPrior:
-    """checkpoint: a path, or None for the package's priors/checkpoints/fr3_flow.pt.
+    """checkpoint: a path, a bare file name of the package's priors/checkpoints/ (fr3_flow_plain.pt), or None
+    for its fr3_flow.pt.
 
     allow_task_mismatch: load it even where the task's plant or ID world differs from its training.
     """
     if not isinstance(task, FR3ObstacleTask):
         raise ValueError(f"prior=flow predicts FR3 joint-position plans; task {task.name!r} is not the FR3 obstacle reach")
-    path = Path(checkpoint) if checkpoint is not None else DEFAULT_CHECKPOINT
+    path = DEFAULT_CHECKPOINT if checkpoint is None else committed_or_path(Path(checkpoint))
     flow, _ = load_flow(path, task.prior_parameters(), allow_task_mismatch)
     if flow.horizon != horizon:
         raise ValueError(f"controller.T={horizon}, but the flow prior {path} predicts {flow.horizon}-step plans; "

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import shlex
+import sys
 import time
 from pathlib import Path
 
@@ -110,6 +112,8 @@ def main(argv: list[str] | None = None) -> None:
     flow, wall_s = train(data, horizon, args.steps, args.batch, args.lr, args.hidden, args.layers, args.seed)
     metadata = {
         "command": TRAINING_COMMAND,
+        "invocation": "python -m torch_proxpi.priors.flow_matching.train " + shlex.join(
+            sys.argv[1:] if argv is None else argv),
         "arguments": {k: str(v) for k, v in vars(args).items()},
         "data_sha256": {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in args.data},
         "demos": int(len(data["length"])), "demo_steps": int(data["length"].sum()),
