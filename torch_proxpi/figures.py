@@ -21,6 +21,7 @@ AXES = {  # sweep key -> (axis label, log axis); the keys are report_data.SWEEP_
     "sigma_scale": (r"$\sigma / \sigma_0$", True),
     "lam": (r"temperature $\lambda$", True),
     "alpha": (r"proximal weight $\alpha$", True),
+    "obstacle_radius": ("OOD obstacle radius [m]", False),
 }
 LINE_STYLES = ("-", "--", ":", "-.")  # after the ten colours of tab10, so curves stay distinct
 TICK_GAP_PX = 6  # the least free space between two tick labels

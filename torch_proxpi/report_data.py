@@ -19,8 +19,8 @@ from torch_proxpi.report_names import scheme_rank
 from torch_proxpi.results import RESULTS_NAME, read_results
 from torch_proxpi.tasks.metrics import SUCCESS_PROGRESS
 
-SWEEP_AXES = ("rho", "K", "T", "sigma_scale", "lam", "alpha")  # settings a sweep figure can plot against
-SETTING_KEYS = SWEEP_AXES + ("prior", "seed", "seeds", "backend")  # everything that tells runs of a group apart
+SWEEP_AXES = ("rho", "K", "T", "sigma_scale", "lam", "alpha", "obstacle_radius")  # settings a sweep figure can plot against
+SETTING_KEYS = SWEEP_AXES + ("prior", "requery_every", "seed", "seeds", "backend")  # what tells runs of a group apart
 
 Setting = tuple[tuple[str, object], ...]  # ((key, value), ...) in SETTING_KEYS order
 
@@ -55,8 +55,14 @@ def collect(directories: list[Path]) -> list[Run]:
             if record is None:
                 print(f"warning: skipping {path}: not a complete results file", file=sys.stderr)
             else:
-                runs.append((path.stat().st_mtime, Run(path.parent, record)))
+                runs.append((path.stat().st_mtime, Run(path.parent, with_scenario_settings(record))))
     return [run for _, run in sorted(runs, key=lambda pair: pair[0])]
+
+
+def with_scenario_settings(record: dict) -> dict:
+    """The record with its OOD obstacle's radius (task.scenario.obstacle_radius of its config) as a setting."""
+    radius = (record.get("config") or {}).get("task", {}).get("scenario", {}).get("obstacle_radius")
+    return {**record, "obstacle_radius": radius} if record.get("ood") and radius is not None else record
 
 
 def success_count(record: dict) -> int:

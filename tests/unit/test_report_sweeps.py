@@ -154,3 +154,23 @@ def test_a_rho_sweep_adds_an_ess_row_with_plain_labels_and_the_floor(tmp_path):
         assert not any("10^" in text or "e-" in text for text in labels)
     finally:
         pyplot().close(fig)
+
+
+def test_a_radius_sweep_from_the_config_gives_one_curve_per_prior_form(tmp_path):
+    forms = [("flow", 1), ("flow_plain", 1), ("flow_plain", 20)]
+    radii = (0.04, 0.12, 0.2)
+    for i, ((prior, requery), radius) in enumerate(itertools.product(forms, radii)):
+        score = 1.0 - radius * (2 if prior == "flow_plain" else 1) * (2 if requery == 20 else 1)
+        write_results(tmp_path / str(i), record(task="fr3_obstacle", scheme="warmstart", prior=prior,
+                                                requery_every=requery, progress=(score, score),
+                                                config={"task": {"scenario": {"obstacle_radius": radius}}}))
+    runs = collect([tmp_path])
+    varying = varying_settings([run.record for run in runs])
+    assert varying == ["obstacle_radius", "prior", "requery_every"]
+    rows, _ = sweep_rows(runs, varying)
+    curves = sweep_series(rows, "obstacle_radius", varying)[("fr3_obstacle", True)]
+    assert [setting for _, setting in curves] == [(("prior", p), ("requery_every", h)) for p, h in forms]
+    plain_20 = curves[("warmstart", (("prior", "flow_plain"), ("requery_every", 20)))]
+    assert [p.value for p in plain_20] == list(radii)
+    assert [p.mean for p in plain_20] == pytest.approx([1.0 - 4 * r for r in radii])
+    assert "obstacle_radius" in AXES and "obstacle_radius" in SWEEP_AXES
