@@ -1,4 +1,6 @@
 """The FR3 flow-matching prior: batched plans, differentiable end to end, trainable, behind the Prior protocol."""
+from pathlib import Path
+
 import pytest
 import torch
 
@@ -111,3 +113,12 @@ def test_the_committed_checkpoint_is_small_and_records_its_training():
     assert flow.horizon == T and flow.euler_steps == 10
     assert payload["metadata"]["demos"] > 0 and "flow_matching.train" in payload["metadata"]["command"]
     assert payload["task_config"]["_target_"].endswith("FR3ObstacleTask")
+
+
+def test_a_bare_checkpoint_name_is_one_of_the_committed_checkpoints():
+    from torch_proxpi.priors.flow_matching.checkpoint import CHECKPOINT_DIR
+    from torch_proxpi.priors.flow_matching.prior import committed_or_path
+
+    assert committed_or_path(Path("fr3_flow.pt")) == CHECKPOINT_DIR / "fr3_flow.pt"
+    assert committed_or_path(Path("outputs/fr3_flow.pt")) == Path("outputs/fr3_flow.pt")
+    assert committed_or_path(Path("/tmp/x.pt")) == Path("/tmp/x.pt")
