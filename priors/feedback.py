@@ -33,8 +33,8 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.priors.base import Prior
-from torch_proxpi.tasks.base import Scene, Task
+from torch_proxpi.contract.prior import Prior
+from torch_proxpi.contract.task import Scene, Task
 from torch_proxpi.tasks.mujoco_state import FullPhysicsState
 
 SIDEWAYS_SEED_OFFSET = 4_000_037
@@ -214,7 +214,7 @@ def measure(cfg, delta: float, at_step: int | None) -> tuple[dict, dict]:
     """(summary, settings) of the configured task and prior."""
     from hydra.utils import instantiate
 
-    from torch_proxpi.cli import learned_prior_config
+    from torch_proxpi.app.build import learned_prior_config
 
     torch.set_num_threads(cfg.threads)
     task: Task = instantiate(cfg.task, _convert_="all")

@@ -16,9 +16,9 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor, nn
 
-from torch_proxpi.horizon import shift_nominal
-from torch_proxpi.priors.base import Prior, episode_info
-from torch_proxpi.tasks.base import Scene
+from torch_proxpi.shift import shift_nominal
+from torch_proxpi.contract.prior import Prior, episode_info
+from torch_proxpi.contract.task import Scene
 
 
 def check_requery_every(requery_every) -> int:

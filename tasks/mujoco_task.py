@@ -18,11 +18,13 @@ import mujoco
 import numpy as np
 from torch import Tensor
 
-from torch_proxpi.tasks.base import Env, PlanningModel, Scene, Task
+from torch_proxpi.contract.planning import check_backend, check_rollout_inputs
+from torch_proxpi.contract.task import Env, PlanningModel, Scene, Task
 from torch_proxpi.tasks.mujoco_env import MujocoBatchEnv, substeps_per_control
 from torch_proxpi.tasks.mujoco_rollout import MujocoPlanningModel
 from torch_proxpi.tasks.mujoco_state import FullPhysicsState
-from torch_proxpi.tasks.planning import check_backend
+from torch_proxpi.tasks.mujoco_warp import WarpPlanningModel
+from torch_proxpi.validation import check_shape
 
 CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
 
@@ -71,7 +73,7 @@ def check_cone(cone: str) -> None:
         raise ValueError(f"cone: expected one of {sorted(CONES)}, got {cone!r}")
 
 
-class StateLayout:
+class PhysicsSlices:
     """Slices of MuJoCo's full physics state vector: (time, qpos, qvel, act, ...)."""
 
     def __init__(self, model: mujoco.MjModel):
@@ -86,13 +88,14 @@ class StateLayout:
 
 
 class MujocoTask(Task):
-    """A platform on MuJoCo with full-physics planning; the only backend is ``mujoco.rollout``.
+    """A platform on MuJoCo with full-physics planning: ``mujoco.rollout`` in C threads (``mujoco``, the
+    default) or MuJoCo Warp on the controller's device (``warp``, the warp extra; float32).
 
     plant / planning: the physics of the stepped plant and of the planning model. Both must tile
     ``control_dt`` with whole timesteps; the planning model may use fewer, longer ones.
     """
 
-    backends = ("mujoco",)
+    backends = ("mujoco", "warp")
 
     def __init__(self, control_dt: float, episode_steps: int, ood: bool, plant: Mapping[str, Any],
                  planning: Mapping[str, Any], controller_defaults: Mapping[str, Any] | None):
@@ -106,7 +109,7 @@ class MujocoTask(Task):
         self.controller_defaults = dict(controller_defaults or {})
         self._models: dict[tuple[Any, PhysicsSettings], mujoco.MjModel] = {}
         probe = self.compile(self.problems([0], ood=False)[0], self.plant)
-        self.layout = StateLayout(probe)
+        self.layout = PhysicsSlices(probe)
         substeps_per_control(probe, self.control_dt)
         substeps_per_control(self.compile(self.problems([0], ood=False)[0], self.planning), self.control_dt)
 
@@ -151,8 +154,18 @@ class MujocoTask(Task):
         """Planning models of ``env``'s problems: an env this task made, or a hardware env given them."""
         check_backend(self.name, backend, self.backends)
         models = [self.compile(p, self.planning) for p in env.problems]
-        return MujocoPlanningModel(models, substeps_per_control(models[0], self.control_dt),
-                                   FullPhysicsState(models[0]), threads, sensors=True)
+        substeps = substeps_per_control(models[0], self.control_dt)
+        if backend == "warp":
+            return WarpPlanningModel(models, substeps, sensors=True)
+        return MujocoPlanningModel(models, substeps, FullPhysicsState(models[0]), threads, sensors=True)
+
+    def check_cost_inputs(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: Scene) -> None:
+        """What a cost of this platform reads: state [B, nstate], predictions [B, K, T, n], actions
+        [B, K, T, nu] and a scene of B problems."""
+        check_rollout_inputs(state, actions, self.layout.size, self.action_dim)
+        B, K, T, _ = actions.shape
+        check_shape("predicted", predicted, B=B, K=K, T=T, n=None)
+        scene.check_batch(B)
 
     def split_prediction(self, predicted: Tensor) -> tuple[Tensor, Tensor]:
         """predictions [..., n] -> (full physics states [..., nstate], sensor readings [..., nsensordata])."""

@@ -16,19 +16,17 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import EpisodeTrace, Scene
+from torch_proxpi.contract.task import EpisodeTrace, Scene
+from torch_proxpi.menagerie import menagerie_dir
 from torch_proxpi.tasks.fr3.cost import FR3CostWeights, obstacle_cost, pose_cost
 from torch_proxpi.tasks.fr3.kinematics import fr3_chain
+from torch_proxpi.tasks.fr3.model_spec import TARGET, compose_scene
 from torch_proxpi.tasks.fr3.progress import fr3_progress
 from torch_proxpi.tasks.fr3.reach import ReachProfile
 from torch_proxpi.tasks.fr3.robot import END_EFFECTOR, MENAGERIE_NAME
 from torch_proxpi.tasks.fr3.scenario import FR3Problem, FR3Scenario, ProblemSampler
-from torch_proxpi.tasks.fr3.scene import TARGET, compose_scene
-from torch_proxpi.tasks.menagerie import menagerie_dir
 from torch_proxpi.tasks.mujoco_task import MujocoProblem, MujocoTask
 from torch_proxpi.tasks.params import build_params
-from torch_proxpi.tasks.planning import check_rollout_inputs
-from torch_proxpi.tasks.shapes import check_shape
 
 ACTION_DIM = 7
 
@@ -90,7 +88,7 @@ class FR3ObstacleTask(MujocoTask):
         return episodes
 
     def build_spec(self, problem: FR3Episode) -> mujoco.MjSpec:
-        return compose_scene(problem.model_key, self.weights.clearance)
+        return compose_scene(problem.model_key, self.weights.obstacle_zone)
 
     def make_scene(self, problems: Sequence[FR3Episode]) -> PoseScene:
         dtype = torch.get_default_dtype()
@@ -115,7 +113,7 @@ class FR3ObstacleTask(MujocoTask):
         return {"ee_pos": data.site_xpos[self._site].copy(), "ee_quat": quat}
 
     def render_view(self, env) -> dict[str, Any]:
-        """The camera of torch_proxpi.render: Menagerie's scene view, a little further out."""
+        """The camera of torch_proxpi.app.render: Menagerie's scene view, a little further out."""
         return {"azimuth": 150.0, "elevation": -20.0, "distance": 1.8, "lookat": np.array([0.35, 0.0, 0.4])}
 
     # ------------------------------------------------------------------ control
@@ -129,7 +127,7 @@ class FR3ObstacleTask(MujocoTask):
         return q[:, None, :].expand(q.shape[0], horizon, q.shape[-1]).clone()
 
     def cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: PoseScene) -> Tensor:
-        self._check_cost_inputs(state, predicted, actions, scene)
+        self.check_cost_inputs(state, predicted, actions, scene)
         states, sensors = self.split_prediction(predicted)
         speed = self.layout.qvel(states).square().sum(-1)
         return (pose_cost(sensors, scene.goal_position, scene.goal_quat, self.weights)
@@ -137,7 +135,7 @@ class FR3ObstacleTask(MujocoTask):
 
     def residual_cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: PoseScene) -> Tensor:
         """The obstacle (and floor) terms alone: the requirement the obstacle-free prior never saw."""
-        self._check_cost_inputs(state, predicted, actions, scene)
+        self.check_cost_inputs(state, predicted, actions, scene)
         _, sensors = self.split_prediction(predicted)
         return obstacle_cost(sensors, self.weights).sum(-1)
 
@@ -150,9 +148,3 @@ class FR3ObstacleTask(MujocoTask):
         parameters = {"control_dt": self.control_dt, "plant": dataclasses.asdict(self.plant),
                       "scenario": dataclasses.asdict(self.scenario), "reach": dataclasses.asdict(self.reach)}
         return json.loads(json.dumps(parameters))  # tuples become lists, as in a checkpoint
-
-    def _check_cost_inputs(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: PoseScene) -> None:
-        check_rollout_inputs(state, actions, self.layout.size, self.action_dim)
-        B, K, T, _ = actions.shape
-        check_shape("predicted", predicted, B=B, K=K, T=T, n=None)
-        scene.check_batch(B)
