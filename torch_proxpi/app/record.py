@@ -23,6 +23,7 @@ def results_record(cfg: DictConfig, settings: ControllerSettings, scheme: Scheme
         "prior": choices.prior if uses_prior else None, "seeds": cfg.seeds, "seed": cfg.seed,
         "K": settings.K, "T": settings.T, "sigma_scale": settings.sigma_scale,
         "lam": settings.lam, "alpha": getattr(scheme, "alpha", None), "rho": cfg.prior.get("rho"),
+        "requery_every": cfg.prior.get("requery_every", 1) if uses_prior else None,
         **episode_statistics(arrays),
         "wall_s": wall, "controller_s": log.timing["controller"], "diagnostics_s": log.timing["diagnostics"],
         "plant_s": log.timing["plant"], **throughput(cfg.seeds * steps_run, wall, log.timing["controller"]),
