@@ -214,7 +214,7 @@ def measure(cfg, delta: float, at_step: int | None) -> tuple[dict, dict]:
     """(summary, settings) of the configured task and prior."""
     from hydra.utils import instantiate
 
-    from torch_proxpi.app.build import learned_prior_config
+    from torch_proxpi.priors.prior_config import learned_prior_config
 
     torch.set_num_threads(cfg.threads)
     task: Task = instantiate(cfg.task, _convert_="all")

@@ -5,11 +5,11 @@ from hydra import compose, initialize_config_module
 from hydra.utils import instantiate
 
 from torch_proxpi.app import finetune as app_finetune
-from torch_proxpi.app.build import learned_prior_config
 from torch_proxpi.app.settings import ControllerSettings
 from torch_proxpi.finetune import ThroughController
+from torch_proxpi.priors.prior_config import learned_prior_config
 
-from .test_finetune import B, SEEDS, T, problem
+from .test_finetune import SEEDS, B, T, problem
 
 
 def config(*overrides):

@@ -114,7 +114,7 @@ def test_bad_requery_every_is_refused_with_its_value(bad):
 
 @pytest.mark.parametrize("prior", ["sac", "flow", "unitree", "rsl_rl", "act"])
 def test_every_prior_config_has_requery_every_and_the_builder_leaves_it_out(prior):
-    from torch_proxpi.app.build import learned_prior_config
+    from torch_proxpi.priors.prior_config import learned_prior_config
 
     with initialize_config_module(config_module="torch_proxpi.conf", version_base=None):
         required = ["prior.checkpoint=model.pt", "prior.deploy=deploy.yaml"] if prior == "rsl_rl" else []

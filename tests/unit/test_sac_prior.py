@@ -276,7 +276,7 @@ def test_missing_checkpoint_error_names_the_training_command():
 def test_prior_config_builds_the_horizon_prior(tmp_path: Path):
     from hydra.utils import instantiate
 
-    from torch_proxpi.app.build import learned_prior_config
+    from torch_proxpi.priors.prior_config import learned_prior_config
 
     path = save_actor(tmp_path / "prior.pt", make_actor(), "point_mass", {})
     with initialize_config_module(config_module="torch_proxpi.conf", version_base=None):

@@ -11,11 +11,9 @@ from torch_proxpi.contract.prior import Prior
 from torch_proxpi.contract.task import Task
 from torch_proxpi.mppi import MPPI
 from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
+from torch_proxpi.priors.prior_config import learned_prior_config
 from torch_proxpi.priors.requery import requeried
 from torch_proxpi.schemes import Scheme
-
-INTERPOLATION_KEYS = ("rho", "reference", "reference_samples", "reference_iterations")
-EXECUTION_KEYS = ("requery_every",)  # how the runner executes the prior (priors/requery.py), not what builds it
 
 
 def resolve_device(name: str) -> torch.device:
@@ -23,11 +21,6 @@ def resolve_device(name: str) -> torch.device:
     if device.type == "cuda" and not torch.cuda.is_available():
         raise ValueError(f"device={name!r} but this machine has no CUDA device; use device=cpu")
     return device
-
-
-def learned_prior_config(prior_cfg: DictConfig) -> dict:
-    """The prior config less the interpolation and execution keys: what builds the learned prior itself."""
-    return {k: v for k, v in prior_cfg.items() if k not in INTERPOLATION_KEYS + EXECUTION_KEYS}
 
 
 def make_mppi(settings: ControllerSettings, task: Task, rollout_cost, scheme: Scheme | None = None) -> MPPI:

@@ -21,7 +21,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from torch_proxpi import __version__
-from torch_proxpi.app.build import build_scheme, learned_prior_config, make_mppi, resolve_device
+from torch_proxpi.app.build import build_scheme, make_mppi, resolve_device
 from torch_proxpi.app.identity import PACKAGE_DIR, run_identity
 from torch_proxpi.app.provenance import code_identity, file_hashes, git_commit
 from torch_proxpi.app.results import write_results
@@ -33,6 +33,7 @@ from torch_proxpi.finetune.losses import THROUGH_CONTROLLER, make_loss
 from torch_proxpi.finetune.through_controller import ThroughController
 from torch_proxpi.finetune.tuner import PriorFineTuner
 from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
+from torch_proxpi.priors.prior_config import learned_prior_config
 from torch_proxpi.priors.prior_only import run_prior_only
 from torch_proxpi.schemes import SCHEMES, Scheme
 
