@@ -136,11 +136,12 @@ def test_the_prior_config_points_at_the_factory():
     from hydra.utils import instantiate
     from omegaconf import OmegaConf
 
+    from torch_proxpi.priors.prior_config import learned_prior_config
     from torch_proxpi.tasks.nav2d.task import Nav2DTask
 
     config = OmegaConf.load(Path(__file__).resolve().parents[2] / "conf" / "prior" / "act.yaml")
     with pytest.raises(Exception, match="action_dim=3"):  # hydra wraps the factory's ValueError
-        instantiate(config, task=Nav2DTask(), horizon=20)
+        instantiate(learned_prior_config(config), task=Nav2DTask(), horizon=20)  # as the app builds it
 
 
 def test_the_checkpoint_files_are_its_provenance():
