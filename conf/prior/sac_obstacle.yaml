@@ -10,3 +10,4 @@ observation: obstacle_observation
 checkpoint: null
 allow_task_mismatch: false
 rho: null
+requery_every: 1     # finetune differentiates through a prior queried at every replan

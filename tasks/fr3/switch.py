@@ -42,7 +42,7 @@ class FR3SwitchTask(FR3ObstacleTask):
                  goal_quat: Sequence[float] = tuple(target_reach.TARGET_QUAT), robot: str = "twin",
                  robot_host: str | None = None, twin: Mapping[str, Any] | TwinSettings | None = None,
                  franky: Mapping[str, Any] | FrankySettings | None = None, dynamics_factor: float = 1.0,
-                 max_stale: float = 0.02,
+                 max_stale: float = 0.02, max_tracking_error: float = 0.25,
                  workspace_low: Sequence[float] = Workspace.low, workspace_high: Sequence[float] = Workspace.high,
                  plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
                  cost: Mapping[str, Any] | None = None, controller_defaults: Mapping[str, Any] | None = None,
@@ -75,6 +75,7 @@ class FR3SwitchTask(FR3ObstacleTask):
         self.twin = build_params(TwinSettings, twin, "fr3_switch.twin")
         self.franky = build_params(FrankySettings, franky, "fr3_switch.franky")
         self.max_stale = float(max_stale)
+        self.max_tracking_error = float(max_tracking_error)
         self.limits = fr3_limits(dynamics_factor=dynamics_factor)
         self.workspace = Workspace(tuple(workspace_low), tuple(workspace_high))
         self._start_model = target_reach.load_model()
@@ -104,12 +105,17 @@ class FR3SwitchTask(FR3ObstacleTask):
             schedule.append((self.switch_time, switched))
         robot = open_robot(self.robot, int(seeds[0]), problems[0].qpos, self.twin, self.franky, self.robot_host)
         return FR3Env(robot, schedule, self.control_dt, start_q=problems[0].qpos, limits=self.limits,
-                      workspace=self.workspace, max_stale=self.max_stale)
+                      workspace=self.workspace, max_stale=self.max_stale, max_tracking_error=self.max_tracking_error)
 
     def planning_problems(self, env) -> list[FR3Episode]:
         """The robot's world has no obstacle (model_key None), so one obstacle-free model plans for every plant
         whatever its start; the problems themselves stay with the task, not on the hardware env."""
         return self.problems([0] * env.batch_size, ood=False)
+
+    @property
+    def diagnostics_by_default(self) -> bool:
+        """Off on the robot: diagnostics' rollouts run between control periods, which the robot waits for."""
+        return self.robot != "franky"
 
     def render_env(self, seeds: Sequence[int], ood: bool | None = None):
         """The simulated plant that pictures of this task's states are drawn in (never the robot);

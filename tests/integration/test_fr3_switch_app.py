@@ -49,7 +49,7 @@ def test_a_short_run_records_progress_timing_and_the_path(tmp_path):
     assert done.returncode == 0, done.stderr
     record = json.loads((out / "results.json").read_text())
     assert record["task"] == "fr3_switch" and record["prior"] == "act" and record["seeds"] == 1
-    assert 0.0 <= record["progress"][0] <= 1.0 and record["collisions"] == 0
+    assert len(record["progress"]) == 1 and record["collisions"] == 0  # reaching it: the test below
     timing = record["plant_info"]
     assert timing["realtime"] is False and timing["planning_hz"] > 0 and timing["missed_deadlines"] == 0
     assert timing["rejected_targets"] == 0 and timing["stop_reason"] is None
@@ -63,6 +63,26 @@ def test_a_short_run_records_progress_timing_and_the_path(tmp_path):
     assert (out / "switch_fr3_switch_seed0.png").exists() and "| ProxPI | 0 |" in (out / "report.md").read_text()
 
 
+def test_proxpi_reaches_the_switched_target_and_warm_start_stays_at_the_old_one(tmp_path):
+    """Switch at 1.5 s of a 4 s episode (seed 0). Measured here: ProxPI and the adaptive ProxPI end 1 mm from the
+    switched target (at most 11 mm over the scored final 25%), progress 0.957; warm-start, pulled back onto the
+    prior's training target, ends 5.6 cm from it and 30.9 cm from the switched one, progress 0.157."""
+    done = app("-m", "task=fr3_switch", "scheme=proxpi,proxpi_adaptive,warmstart", "task.episode_steps=200",
+               "task.switch_time=1.5", "show_progress=false", "threads=1", f"hydra.sweep.dir={tmp_path}")
+    assert done.returncode == 0, done.stderr[-3000:]
+    final = {}
+    for path in tmp_path.rglob("results.json"):
+        record = json.loads(path.read_text())
+        with np.load(path.parent / "diagnostics.npz") as diagnostics:
+            final[record["scheme"]] = (diagnostics["ee_pos"][0, -1], record["progress"][0])
+    for scheme in ("proxpi", "proxpi_adaptive"):
+        position, progress = final[scheme]
+        assert np.linalg.norm(position - target_reach.SWITCH_TARGET_POS) < 0.03 and progress > 0.8, scheme
+    position, progress = final["warmstart"]
+    assert np.linalg.norm(position - target_reach.TARGET_POS) < 0.12 and progress < 0.4
+    assert np.linalg.norm(position - target_reach.SWITCH_TARGET_POS) > 0.2
+
+
 @pytest.mark.parametrize("overrides, message", [
     (["task.robot=unknown"], "fr3_switch.robot: expected one of ['twin', 'franky'], got 'unknown'"),
     (["task.robot=franky"], "needs the robot's FCI address: task.robot_host="),
@@ -73,3 +93,39 @@ def test_bad_input_is_one_clear_line(tmp_path, overrides, message):
     done = app(*SHORT, "scheme=proxpi", *overrides, f"hydra.run.dir={tmp_path / 'run'}")
     assert done.returncode != 0 and not (tmp_path / "run" / "results.json").exists()
     assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr
+
+
+def test_a_robot_that_stops_mid_episode_leaves_a_record_of_what_ran_and_why():
+    """A reflex the robot cannot recover from, on the fault-injecting backend: the runner ends the episode,
+    and the log holds the steps that ran, their progress and the stop's reason (results.json's `stopped`)."""
+    from hydra import compose, initialize_config_module
+    from hydra.utils import instantiate
+
+    from torch_proxpi.app.build import make_mppi
+    from torch_proxpi.app.runner import TaskCost, run_episodes
+    from torch_proxpi.app.settings import ControllerSettings
+    from torch_proxpi.hardware.fake import FakeBackend, Faults
+    from torch_proxpi.schemes import Vanilla
+
+    with initialize_config_module("torch_proxpi.conf", version_base="1.3"):
+        cfg = compose("config", overrides=["task=fr3_switch", "task.episode_steps=30", "task.switch_time=0.3",
+                                           "controller.K=8"])
+    task = instantiate(cfg.task, _convert_="all")
+    twin = task.make_env([0])  # for its scene schedule (the training target, then the switched one)
+    start = task.problems([0], ood=True)[0].qpos
+    backend = FakeBackend(initial_q=start, faults=Faults(reflex_at={200: "joint_reflex"}, failed_recoveries=10))
+    env = FR3Env(backend, twin._schedule, task.control_dt, start_q=start, limits=task.limits, workspace=task.workspace)
+    twin.close()
+    model = task.make_planning_model(env, "mujoco")
+    try:
+        cost = TaskCost(task, model, env.scene)
+        controller = make_mppi(ControllerSettings.resolve(cfg, task, "vanilla"), task, cost, Vanilla())
+        log = run_episodes(env, task, controller, None, cost, [0], 30, show_progress=False)
+    finally:
+        model.close()
+        env.close()
+    assert log.stopped is not None and "'joint_reflex'" in log.stopped and "recovery attempts used" in log.stopped
+    steps_run = log.states.shape[1] - 1
+    assert steps_run == 10  # the reflex at servo tick 200 comes in the eleventh 20 ms period, which never finished
+    assert log.ess_over_k.shape == (steps_run, 1) and np.isfinite(log.progress).all()
+    assert log.plant_info["stop_reason"] == log.stopped

@@ -11,9 +11,9 @@ from torch_proxpi.contract.prior import Prior
 from torch_proxpi.contract.task import Task
 from torch_proxpi.mppi import MPPI
 from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
+from torch_proxpi.priors.prior_config import learned_prior_config
+from torch_proxpi.priors.requery import requeried
 from torch_proxpi.schemes import Scheme
-
-INTERPOLATION_KEYS = ("rho", "reference", "reference_samples", "reference_iterations")
 
 
 def resolve_device(name: str) -> torch.device:
@@ -21,11 +21,6 @@ def resolve_device(name: str) -> torch.device:
     if device.type == "cuda" and not torch.cuda.is_available():
         raise ValueError(f"device={name!r} but this machine has no CUDA device; use device=cpu")
     return device
-
-
-def learned_prior_config(prior_cfg: DictConfig) -> dict:
-    """The prior config less the interpolation keys: what builds the learned prior itself."""
-    return {k: v for k, v in prior_cfg.items() if k not in INTERPOLATION_KEYS}
 
 
 def make_mppi(settings: ControllerSettings, task: Task, rollout_cost, scheme: Scheme | None = None) -> MPPI:
@@ -43,12 +38,14 @@ def build_scheme(scheme_cfg: DictConfig, settings: ControllerSettings) -> Scheme
 
 
 def build_prior(cfg: DictConfig, task: Task, settings: ControllerSettings, task_cost: TaskCost) -> Prior:
-    """The configured learned prior, wrapped in the interpolation of eq. 28 when prior.rho is set.
+    """The configured learned prior, queried every prior.requery_every control steps (priors/requery.py),
+    wrapped in the interpolation of eq. 28 when prior.rho is set.
 
     The reference of eq. 28 is a vanilla MPPI at the task's own sigma and (vanilla) lambda, with
     reference_samples rollouts and reference_iterations updates per replan, "fresh" or "carried" (prior.reference).
     """
-    learned = instantiate(learned_prior_config(cfg.prior), task=task, horizon=settings.T)
+    learned = requeried(instantiate(learned_prior_config(cfg.prior), task=task, horizon=settings.T),
+                        cfg.prior.get("requery_every", 1))
     rho = cfg.prior.get("rho")
     if rho is None:
         return learned

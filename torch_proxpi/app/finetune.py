@@ -24,7 +24,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from torch_proxpi import __version__
-from torch_proxpi.app.build import build_scheme, learned_prior_config, make_mppi, resolve_device
+from torch_proxpi.app.build import build_scheme, make_mppi, resolve_device
 from torch_proxpi.app.identity import PACKAGE_DIR, run_identity
 from torch_proxpi.app.provenance import code_identity, file_hashes, git_commit
 from torch_proxpi.app.results import write_results
@@ -36,6 +36,7 @@ from torch_proxpi.finetune.losses import THROUGH_CONTROLLER, make_loss
 from torch_proxpi.finetune.loop import CHECKPOINT, CURVE, FineTuneLoop, LoopSettings, World
 from torch_proxpi.finetune.tuner import trainable_parameters
 from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
+from torch_proxpi.priors.prior_config import learned_prior_config
 from torch_proxpi.priors.prior_only import run_prior_only
 from torch_proxpi.schemes import SCHEMES, Scheme
 
@@ -102,10 +103,10 @@ class Evaluation:
             env.close()
 
 
-def compared_schemes(cfg: DictConfig, settings: ControllerSettings, scheme_name: str, compare) -> dict[str, Scheme]:
+def compared_schemes(cfg: DictConfig, settings: ControllerSettings, compare) -> dict[str, Scheme]:
     """The run's scheme and each compared one, built from its own config (conf/scheme/<name>.yaml) resolved
     against this run's: the task's Table I values (alpha), as a run with scheme=<name> would get them."""
-    schemes = {scheme_name: build_scheme(cfg.scheme, settings)}
+    schemes = {settings.scheme: build_scheme(cfg.scheme, settings)}
     for name in compare:
         path = resources.files("torch_proxpi.conf") / "scheme" / f"{name}.yaml"
         if name not in SCHEMES or not path.is_file():
@@ -160,6 +161,9 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     task: Task = instantiate(cfg.task, _convert_="all")
     if cfg.prior.get("rho") is not None:
         raise ValueError("finetune tunes the learned prior itself: prior.rho (the interpolation of eq. 28) must be null")
+    if cfg.prior.get("requery_every", 1) != 1:
+        raise ValueError(f"finetune differentiates through a prior queried at every replan: prior.requery_every="
+                         f"{cfg.prior.requery_every} must be 1")
     settings = ControllerSettings.resolve(cfg, task, scheme_name)
     prior = instantiate(learned_prior_config(cfg.prior), task=task, horizon=settings.T).to(device)
     tune_seeds = list(range(cfg.seed, cfg.seed + cfg.seeds))
@@ -167,7 +171,7 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     if set(tune_seeds) & set(confirm_seeds):
         raise ValueError(f"finetune.confirm_seed={ft.confirm_seed}: the confirmation seeds overlap the tuning "
                          f"seeds {cfg.seed}..{cfg.seed + cfg.seeds - 1}")
-    compared = compared_schemes(cfg, settings, scheme_name, ft.compare)
+    compared = compared_schemes(cfg, settings, ft.compare)
     evaluate = Evaluation(cfg, task, settings, compared, {"tune": tune_seeds, "confirm": confirm_seeds}, device)
     loop_settings = LoopSettings(iterations=ft.iterations, seeds=tuple(tune_seeds), steps=task.episode_steps,
                                  rehearsal=ft.rehearsal, eval_every=ft.eval_every, max_grad_norm=ft.max_grad_norm)
