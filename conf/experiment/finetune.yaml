@@ -2,6 +2,8 @@
 # Fine-tune the learned prior through ProxPI on the OOD world (the controller as the teacher), then score it alone
 # and under ProxPI and warm-start, in and out of distribution, on the tuning seeds and on held-out seeds.
 #   python -m torch_proxpi +experiment=finetune task=nav2d        (and task=reach2d)
+#   python -m torch_proxpi +experiment=finetune task=nav2d prior=sac_obstacle finetune.loss=distill_nominal finetune.rehearsal=0.5
+#     (a prior that observes the obstacle, zeros in distribution: the detour is learnable)
 # results.json: finetune.prior_alone_{id,ood}_{before,after} (held-out seeds confirm_seed..), finetune.tune (tuning
 # seeds), finetune.before / finetune.after (every score), finetune.curve; learning_curve.csv and checkpoint.pt in the
 # run's folder (an interrupted run resumes from it); finetune.png/.pdf from python -m torch_proxpi.report.

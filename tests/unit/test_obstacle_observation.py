@@ -37,3 +37,20 @@ def test_a_checkpoint_loads_only_with_the_observation_it_was_trained_on(tmp_path
         load_actor(path, "nav2d")
     with pytest.raises(ValueError, match="observation='lidar'"):
         policy_observation(Nav2DTask(), "lidar")
+
+
+def test_prior_sac_obstacle_loads_the_committed_checkpoint_and_sees_the_obstacle():
+    from hydra import compose, initialize_config_module
+    from hydra.utils import instantiate
+
+    from torch_proxpi.priors.prior_config import learned_prior_config
+
+    with initialize_config_module(config_module="torch_proxpi.conf", version_base=None):
+        cfg = compose(config_name="config", overrides=["task=nav2d", "prior=sac_obstacle"])
+    task = instantiate(cfg.task, _convert_="all")
+    prior = instantiate(learned_prior_config(cfg.prior), task=task, horizon=4)
+    assert prior.policy.obs_dim == 8
+    goal = torch.tensor([[3.0, 0.0]])
+    free = prior(state(0, 0, 0), PlanarScene(goal, torch.zeros(1, 0, 3)))
+    blocked = prior(state(0, 0, 0), PlanarScene(goal, torch.tensor([[[1.5, 0.1, 0.3]]])))
+    assert free.shape == (1, 4, 3) and not torch.allclose(free, blocked)
