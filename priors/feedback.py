@@ -227,7 +227,8 @@ def measure(cfg, delta: float, at_step: int | None) -> tuple[dict, dict]:
         probe.close()
     at_step = at_step if at_step is not None else max(MOTION_WINDOW, task.episode_steps // 7)
     if not MOTION_WINDOW <= at_step < task.episode_steps:
-        raise ValueError(f"--at-step {at_step}: expected {MOTION_WINDOW} .. {task.episode_steps - 1} (the episode's steps)")
+        raise ValueError(f"--at-step {at_step}: expected {MOTION_WINDOW} .. {task.episode_steps - 1} "
+                         f"(within the episode, after {MOTION_WINDOW} steps of motion)")
     copies = len(coordinates.names) + 2
     env, states, history = run_prior_to(task, prior, seeds, copies, at_step)
     model, rollout = planning_rollout(task, env, cfg.controller.backend, coordinates)
@@ -250,7 +251,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("overrides", nargs="*", help="the app's config overrides: task=... prior=... seed=0 seeds=3")
     parser.add_argument("--delta", type=float, default=0.05, help="nudge size [rad or m]")
-    parser.add_argument("--at-step", type=int, default=None, help="control step of the nudge (default: 1/7 of the episode)")
+    parser.add_argument("--at-step", type=int, default=None,
+                        help="control step of the nudge (default: 1/7 of the episode)")
     parser.add_argument("--out", type=Path, default=None, help="PNG (a .json beside it); default outputs/feedback/")
     args = parser.parse_args(argv)
     cfg = compose_app_config(["seeds=3", *args.overrides])
@@ -264,8 +266,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     plot(result, out, f"{label}: nudge {args.delta} at step {settings['at_step']}, seeds {settings['seeds']}")
     out.with_suffix(".json").write_text(json.dumps({"settings": settings, "gains": result}, indent=1))
     steps = len(next(iter(result.values()))["joints_mean"])
+    actions = "position targets" if settings["position_targets"] else "not positions"
     print(f"{label}: nudge {args.delta} at step {settings['at_step']}, seeds {settings['seeds'][0]}.."
-          f"{settings['seeds'][-1]}, actions are {'position targets' if settings['position_targets'] else 'not positions'}")
+          f"{settings['seeds'][-1]}, actions are {actions}")
     print("t   " + "  ".join(f"{name}:joints {name}:sideways" for name in result))
     for t in range(steps):
         print(f"{t + 1:<3} " + "  ".join(f"{result[n]['joints_mean'][t]:>12.3f} {result[n]['sideways'][t]:>14.3f}"

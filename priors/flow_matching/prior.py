@@ -64,6 +64,9 @@ def load_flow_prior(task: FR3ObstacleTask, horizon: int, checkpoint: str | None 
     if not isinstance(task, FR3ObstacleTask):
         raise ValueError(f"prior=flow predicts FR3 joint-position plans; task {task.name!r} is not the FR3 obstacle reach")
     path = DEFAULT_CHECKPOINT if checkpoint is None else committed_or_path(Path(checkpoint))
+    if checkpoint is not None and path.parent == CHECKPOINT_DIR and not path.is_file():
+        raise FileNotFoundError(f"prior.checkpoint={checkpoint}: no such checkpoint in {CHECKPOINT_DIR}; the prior's "
+                                f"config (conf/prior/) names the commands that make it")
     flow, _ = load_flow(path, task.prior_parameters(), allow_task_mismatch)
     if flow.horizon != horizon:
         raise ValueError(f"controller.T={horizon}, but the flow prior {path} predicts {flow.horizon}-step plans; "

@@ -122,3 +122,12 @@ def test_a_bare_checkpoint_name_is_one_of_the_committed_checkpoints():
     assert committed_or_path(Path("fr3_flow.pt")) == CHECKPOINT_DIR / "fr3_flow.pt"
     assert committed_or_path(Path("outputs/fr3_flow.pt")) == Path("outputs/fr3_flow.pt")
     assert committed_or_path(Path("/tmp/x.pt")) == Path("/tmp/x.pt")
+
+
+def test_a_missing_committed_checkpoint_points_to_the_config_that_makes_it():
+    from torch_proxpi.priors.flow_matching.prior import load_flow_prior
+    from torch_proxpi.priors.flow_matching.task_config import fr3_task
+
+    task, _ = fr3_task()
+    with pytest.raises(FileNotFoundError, match="prior.checkpoint=no_such.pt: .*conf/prior/"):
+        load_flow_prior(task, T, checkpoint="no_such.pt")

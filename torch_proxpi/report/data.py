@@ -19,7 +19,8 @@ from torch_proxpi.app.results import RESULTS_NAME, read_results
 from torch_proxpi.report.names import scheme_rank
 from torch_proxpi.tasks.metrics import SUCCESS_PROGRESS
 
-SWEEP_AXES = ("rho", "K", "T", "sigma_scale", "lam", "alpha", "obstacle_radius")  # settings a sweep figure can plot against
+# settings a sweep figure can plot against
+SWEEP_AXES = ("rho", "K", "T", "sigma_scale", "lam", "alpha", "obstacle_radius")
 SETTING_KEYS = SWEEP_AXES + ("prior", "requery_every", "seed", "seeds", "backend")  # what tells runs of a group apart
 
 Setting = tuple[tuple[str, object], ...]  # ((key, value), ...) in SETTING_KEYS order
