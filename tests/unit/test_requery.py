@@ -112,7 +112,7 @@ def test_bad_requery_every_is_refused_with_its_value(bad):
         requeried(CountingPrior(), bad)
 
 
-@pytest.mark.parametrize("prior", ["sac", "flow", "unitree", "rsl_rl", "act"])
+@pytest.mark.parametrize("prior", ["sac", "flow", "flow_plain", "unitree", "rsl_rl", "act"])
 def test_every_prior_config_has_requery_every_and_the_builder_leaves_it_out(prior):
     from torch_proxpi.app.build import learned_prior_config
 
