@@ -198,6 +198,8 @@ def finish_update(scheme: Scheme, nominal: Tensor, plan: Optional[PriorPlan], sa
     A problem with no valid sample keeps its nominal."""
     objective = scheme.objective(costs, samples, plan)
     update = scheme.update(nominal, samples, objective, temperature)
+    if update.objective is not None:  # the update completed S' itself (a weight that depends on lambda)
+        objective = update.objective
     improved = torch.where(update.all_invalid[:, None, None], nominal, update.nominal)
     return improved, {"ess": effective_sample_size(update.weights), "weights": update.weights,
                       "objective": objective, "all_invalid": update.all_invalid}

@@ -17,7 +17,7 @@ import torch
 from hydra import compose, initialize_config_module
 from hydra.utils import instantiate
 
-from torch_proxpi.tasks.fr3.scene import SENSORS
+from torch_proxpi.tasks.fr3.model_spec import SENSORS
 
 pytest.importorskip("mujoco_warp")
 pytestmark = pytest.mark.integration

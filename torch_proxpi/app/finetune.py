@@ -11,16 +11,17 @@ from __future__ import annotations
 
 import copy
 import time
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 from torch_proxpi import __version__
-from torch_proxpi.app.build import build_scheme, learned_prior_config, make_mppi, resolve_device
+from torch_proxpi.app.build import build_scheme, make_mppi, resolve_device
 from torch_proxpi.app.identity import PACKAGE_DIR, run_identity
 from torch_proxpi.app.provenance import code_identity, file_hashes, git_commit
 from torch_proxpi.app.results import write_results
@@ -32,6 +33,7 @@ from torch_proxpi.finetune.losses import THROUGH_CONTROLLER, make_loss
 from torch_proxpi.finetune.through_controller import ThroughController
 from torch_proxpi.finetune.tuner import PriorFineTuner
 from torch_proxpi.priors.closed_loop import ClosedLoopPolicyPrior
+from torch_proxpi.priors.prior_config import learned_prior_config
 from torch_proxpi.priors.prior_only import run_prior_only
 from torch_proxpi.schemes import SCHEMES, Scheme
 
@@ -100,6 +102,21 @@ class Evaluation:
             env.close()
 
 
+def compared_schemes(cfg: DictConfig, settings: ControllerSettings, compare) -> dict[str, Scheme]:
+    """The run's scheme and each compared one, built from its own config (conf/scheme/<name>.yaml) resolved
+    against this run's: the task's Table I values (alpha), as a run with scheme=<name> would get them."""
+    schemes = {settings.scheme: build_scheme(cfg.scheme, settings)}
+    for name in compare:
+        path = resources.files("torch_proxpi.conf") / "scheme" / f"{name}.yaml"
+        if name not in SCHEMES or not path.is_file():
+            raise ValueError(f"finetune.compare: expected scheme names of conf/scheme ({sorted(SCHEMES)}), got {name!r}")
+        run = copy.deepcopy(cfg)
+        with open_dict(run):
+            run.scheme = OmegaConf.create(path.read_text())
+        schemes[name] = build_scheme(run.scheme, settings.for_scheme(name))
+    return schemes
+
+
 def tune(cfg: DictConfig, task: Task, settings: ControllerSettings, prior: Prior, loss_name: str, seeds: list[int],
          device: torch.device) -> dict:
     """Online fine-tuning over ``finetune.episodes`` OOD episodes of ``seeds``: one optimizer step per replan."""
@@ -117,8 +134,10 @@ def tune(cfg: DictConfig, task: Task, settings: ControllerSettings, prior: Prior
             cost = TaskCost(task, model, env.scene.to(device, dtype))
             controller = make_mppi(settings, task, cost, scheme).to(device)
             tuner = PriorFineTuner(ThroughController(controller, prior, cost), loss, optimizer, ft.max_grad_norm)
-            tuner.stepper.reset(len(seeds), [s + EPISODE_NOISE_STRIDE * episode for s in seeds])
             state = env.reset().to(device, dtype)
+            # The loop evaluation runs (run_episodes): the task's initial nominal, not zeros.
+            tuner.stepper.reset(len(seeds), [s + EPISODE_NOISE_STRIDE * episode for s in seeds],
+                                nominal=task.initial_nominal(state, controller.horizon))
             for _ in range(task.episode_steps):
                 scene = env.scene.to(device, dtype)
                 cost.scene = scene
@@ -161,7 +180,7 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     if set(tune_seeds) & set(confirm_seeds):
         raise ValueError(f"finetune.confirm_seed={ft.confirm_seed}: the confirmation seeds overlap the tuning "
                          f"seeds {cfg.seed}..{cfg.seed + cfg.seeds - 1}")
-    compared = {scheme_name: build_scheme(cfg.scheme, settings), **{name: SCHEMES[name]() for name in ft.compare}}
+    compared = compared_schemes(cfg, settings, ft.compare)
     evaluate = Evaluation(cfg, task, settings, compared, {"tune": tune_seeds, "confirm": confirm_seeds}, device)
 
     start = time.perf_counter()

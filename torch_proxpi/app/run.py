@@ -17,6 +17,7 @@ from torch_proxpi.app.provenance import code_identity, file_hashes, git_commit
 from torch_proxpi.app.record import results_record
 from torch_proxpi.app.results import DIAGNOSTICS_NAME, write_diagnostics, write_results
 from torch_proxpi.app.runner import Diagnostics, TaskCost, run_episodes
+from torch_proxpi.app.schema import check_task_keys
 from torch_proxpi.app.settings import ControllerSettings
 from torch_proxpi.contract.prior import episode_info, has_log_prob
 from torch_proxpi.contract.task import Task
@@ -28,6 +29,7 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
         raise ValueError(f"seeds must be >= 1, got {cfg.seeds}")
     if cfg.threads < 1:
         raise ValueError(f"threads must be >= 1, got {cfg.threads}")
+    check_task_keys(cfg.task)
     torch.set_num_threads(cfg.threads)
     identity = run_identity(cfg)
     if cfg.resume and (record := finished_run(output_dir, identity)) is not None:
@@ -60,7 +62,8 @@ def run(cfg: DictConfig, output_dir: Path) -> dict:
                              f"{HydraConfig.get().runtime.choices.prior}"
                              f"{' interpolated (prior.rho)' if isinstance(prior, InterpolatedPrior) else ''} lacks")
         controller = make_mppi(settings, task, control_cost, scheme).to(device)
-        diagnostics = Diagnostics(task_cost, settings.common_lam) if cfg.diagnostics else None
+        record_diagnostics = task.diagnostics_by_default if cfg.diagnostics is None else cfg.diagnostics
+        diagnostics = Diagnostics(task_cost, settings.common_lam) if record_diagnostics else None
 
         start = time.perf_counter()
         log = run_episodes(env, task, controller, prior, control_cost, seeds, task.episode_steps, diagnostics,

@@ -18,8 +18,9 @@ from __future__ import annotations
 import dataclasses
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Optional, Protocol
+from typing import Any, ClassVar, ContextManager, Optional, Protocol
 
 import torch
 from torch import Tensor
@@ -104,6 +105,14 @@ class PlanningModel(Protocol):
         """Release threads or other resources."""
 
 
+class PlantError(RuntimeError):
+    """A plant that refused to start or stopped on its own (a robot's safety layer); ``str`` is the reason."""
+
+
+class EpisodeStopped(PlantError):
+    """Raised by ``Env.step`` when the plant ended the episode early; what ran until then stays in its trace."""
+
+
 class Env(ABC):
     """The plant: B episodes stepped together, one per seed.
 
@@ -144,6 +153,11 @@ class Env(ABC):
     def close(self) -> None:
         """Release the plant (threads, a robot connection)."""
 
+    def off_control_path(self) -> ContextManager[None]:
+        """Around work between two steps that is not planning (the runner's diagnostics): a plant that
+        times its planner (a robot's plan time) leaves it out; the robot still waits for it."""
+        return nullcontext()
+
 
 class Task(ABC):
     """A platform: how to build its plant, its planning model, its cost and its metric."""
@@ -174,6 +188,15 @@ class Task(ABC):
         """The simulated plant that pictures of the task's states are drawn in: ``make_env``'s, unless
         the task's env is not a simulator (the FR3 on its robot backend)."""
         return self.make_env(seeds, ood)
+
+    def render_view(self, env: Env) -> dict[str, Any]:
+        """How a picture of ``env`` (one seed's ``render_env``, just reset) looks at it: MjvCamera attributes
+        (azimuth, elevation, distance, lookat); none: MuJoCo's free camera over the whole model, 45 degrees down."""
+        return {}
+
+    def render_markers(self, env: Env) -> list[tuple[Any, float, Any]]:
+        """What pictures of ``env`` add that its model does not hold (a goal): [(position [3], radius, rgba [4])]."""
+        return []
 
     @abstractmethod
     def make_planning_model(self, env: Env, backend: str, threads: int = 1) -> PlanningModel:
@@ -210,17 +233,28 @@ class Task(ABC):
         JSON-like values; a checkpoint records them and refuses to load on a task where they differ."""
         return None
 
+    @property
+    def diagnostics_by_default(self) -> bool:
+        """Whether a run records diagnostics when ``diagnostics`` is left unset: their extra rollouts run
+        between control periods, which a robot waits for (the FR3 switch turns them off on the robot)."""
+        return True
+
     def lam_for(self, scheme: str) -> float:
         """The task's temperature for ``scheme`` (Table I gives the Go2's ProxPI its own)."""
         return temperature_for(self.controller_defaults["lam"], scheme)
+
+
+# A scheme that is a variant of another takes that one's entry of a per-scheme lam (Table I tunes ProxPI's).
+TEMPERATURE_OF = {"proxpi_adaptive": "proxpi"}
 
 
 def temperature_for(lam: float | Mapping[str, float], scheme: str) -> float:
     """lam is one value, or a mapping {default: x, <scheme>: y}."""
     if not isinstance(lam, Mapping):
         return float(lam)
-    if scheme in lam:
-        return float(lam[scheme])
+    for name in (scheme, TEMPERATURE_OF.get(scheme)):
+        if name in lam:
+            return float(lam[name])
     if "default" not in lam:
         raise ValueError(f"lam: expected a number or a mapping with a 'default' entry, got {dict(lam)}")
     return float(lam["default"])
