@@ -4,7 +4,7 @@
 #   python -m torch_proxpi +experiment=paper                                   (50 seeds, joblib here)
 #   python -m torch_proxpi +experiment=paper paper.plan_only=true              (the plan and its estimate only)
 #   python -m torch_proxpi +experiment=paper seeds=1 task.episode_steps=3 \
-#       'paper.part_overrides.target_switch=["task.switch_time=0.03"]'           (end to end, short episodes)
+#       'paper.part_overrides.target_switch=["++task.switch_time=0.03"]'           (end to end, short episodes)
 #   python -m torch_proxpi +experiment=paper device=cuda hydra/launcher=ray    (any launcher, backend, device)
 #   python -m torch_proxpi.report outputs/paper
 # Every override on the command line is passed on to each part. Started again, each part skips its
@@ -16,7 +16,7 @@ paper:
           sensitivity_k_locomotion, alpha_sweep_locomotion, lambda_sweep_locomotion, budget_locomotion]
   plan_only: false
   part_overrides:            # part -> overrides for it alone, after the command's (+paper.part_overrides.<part>=[...])
-    target_switch: []        # a short episode needs an earlier switch: ["task.switch_time=0.03"]
+    target_switch: []        # a short episode needs an earlier switch: ["++task.switch_time=0.03"]
   timing_steps: 3            # replans per timing run of each platform
   timing_batches: [1, 4]     # B of its two timing runs: t(B) = fixed + per-problem x B
 hydra:
