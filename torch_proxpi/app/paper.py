@@ -219,10 +219,11 @@ def run_paper(cfg: DictConfig) -> dict:
         write_record(root, record)
     record["wall_s"] = time.perf_counter() - start
     write_record(root, record)
-    subprocess.run([sys.executable, "-m", "torch_proxpi.report", str(root)], check=True)
+    reported = subprocess.run([sys.executable, "-m", "torch_proxpi.report", str(root)]).returncode == 0
     failed = [row["part"] for row in record["parts"] if row["exit_status"] != 0]
-    if failed:
-        raise ValueError(f"paper: part(s) {failed} failed; rerun the same command to resume them")
+    if failed or not reported:
+        raise ValueError(f"paper: part(s) {failed} failed{'' if reported else ', the report too'}; "
+                         f"rerun the same command to resume them")
     return record
 
 
