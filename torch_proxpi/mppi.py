@@ -9,10 +9,10 @@ from typing import Callable, Optional, Sequence, Union
 import torch
 from torch import Tensor, nn
 
-from torch_proxpi.horizon import shift_nominal
 from torch_proxpi.noise import Generators, make_noise
 from torch_proxpi.prior_plan import PriorPlan
 from torch_proxpi.schemes import Scheme, Vanilla
+from torch_proxpi.shift import shift_nominal
 from torch_proxpi.validation import check_positive, check_tensor
 from torch_proxpi.weights import effective_sample_size
 
@@ -198,6 +198,8 @@ def finish_update(scheme: Scheme, nominal: Tensor, plan: Optional[PriorPlan], sa
     A problem with no valid sample keeps its nominal."""
     objective = scheme.objective(costs, samples, plan)
     update = scheme.update(nominal, samples, objective, temperature)
+    if update.objective is not None:  # the update completed S' itself (a weight that depends on lambda)
+        objective = update.objective
     improved = torch.where(update.all_invalid[:, None, None], nominal, update.nominal)
     return improved, {"ess": effective_sample_size(update.weights), "weights": update.weights,
                       "objective": objective, "all_invalid": update.all_invalid}

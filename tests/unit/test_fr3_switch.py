@@ -95,11 +95,19 @@ def test_the_report_times_the_reach_and_measures_both_targets():
 
 
 @pytest.mark.parametrize("overrides, message", [
-    ({"backend": "ros"}, r"fr3_switch.backend: expected one of \['twin', 'franky'\], got 'ros'"),
-    ({"backend": "franky"}, "needs the robot's FCI address: task.robot_host="),
+    ({"robot": "ros"}, r"fr3_switch.robot: expected one of \['twin', 'franky'\], got 'ros'"),
+    ({"robot": "franky"}, "needs the robot's FCI address: task.robot_host="),
+    ({"backend": "franky"}, r"fr3_switch.backend is now fr3_switch.robot .*set task.robot=franky"),
     ({"switch_position": (1.2, 0.0, 0.3)}, "fr3_switch.switch_position: goal_position .* outside the FR3's reachable"),
     ({"switch_time": 13.0}, r"switch_time: expected a time in \(0, 12\] s"),
 ])
 def test_bad_configurations_are_refused_naming_the_key(overrides, message):
     with pytest.raises(ValueError, match=message):
         FR3SwitchTask(**overrides)
+
+
+def test_diagnostics_are_off_by_default_on_the_robot_and_on_on_the_twin():
+    """diagnostics: null takes the task's choice: their rollouts run between control periods, which the robot
+    would wait for."""
+    assert FR3SwitchTask(robot="twin").diagnostics_by_default is True
+    assert FR3SwitchTask(robot="franky", robot_host="172.16.0.2").diagnostics_by_default is False

@@ -5,7 +5,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from torch_proxpi.tasks.fr3.scene import OBSTACLE, Sphere, compose_scene
+from torch_proxpi.tasks.fr3.model_spec import OBSTACLE, Sphere, compose_scene
 from torch_proxpi.tasks.mujoco_warp import differing_fields, import_warp, per_world_model, physics_slices
 
 CLEARANCE = 0.05
