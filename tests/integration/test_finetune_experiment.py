@@ -24,17 +24,10 @@ def test_a_tiny_run_writes_the_learning_curve_and_before_after_keys_and_the_loss
     assert done.returncode == 0, done.stderr
     record = json.loads((out / "results.json").read_text())
     ft = record["finetune"]
-<<<<<<< HEAD
     for split in ("id", "ood"):
         for when in ("before", "after"):
             assert 0.0 <= ft[f"prior_alone_{split}_{when}"] <= 1.0
             assert 0.0 <= ft["tune"][f"prior_alone_{split}_{when}"] <= 1.0
-=======
-    # What tuning changes is measured in the test below; here, every score is recorded where it belongs.
-    for scores in (ft, ft["confirm"]):
-        assert {f"prior_alone_{split}_{when}" for split in ("id", "ood") for when in ("before", "after")} <= set(scores)
-    assert ft["prior_alone_id_before"] == ft["before"]["tune"]["prior_alone"]["id"]["progress_mean"]
->>>>>>> main
     assert ft["confirm_seeds"] == [1000, 1001] and ft["tune_seeds"] == [0, 1]
     assert ft["prior_alone_ood_before"] == ft["before"]["confirm"]["prior_alone"]["ood"]["progress_mean"]
     for condition in (ft["before"], ft["after"]):
@@ -62,16 +55,16 @@ def test_the_weighted_objective_loss_tunes_the_prior_through_the_app_and_its_los
     the unseen obstacle before tuning (OOD progress 0.0), reaches 0.207 after (it forgets the ID world:
     0.98 -> 0.21, the cost of tuning online on OOD episodes only)."""
     out = tmp_path / "run"
-    done = app("+experiment=finetune", "task=nav2d", "seeds=2", "task.episode_steps=30", "finetune.episodes=3",
-               "finetune.losses=[weighted_objective]", "finetune.learning_rate=1e-2", f"hydra.run.dir={out}")
+    done = app("+experiment=finetune", "task=nav2d", "seeds=2", "task.episode_steps=30", "finetune.iterations=3",
+               "finetune.eval_every=3", "finetune.loss=weighted_objective", "finetune.learning_rate=1e-2",
+               "finetune.compare=[]", f"hydra.run.dir={out}")
     assert done.returncode == 0, done.stderr
     ft = json.loads((out / "results.json").read_text())["finetune"]
-    assert ft["through_controller"] == ["weighted_objective"]
-    history = ft["history"]["weighted_objective"]
-    assert all(g is not None and g > 0 for g in history["grad_norm"])  # the gradient reached the prior every step
-    per_episode = [sum(history["loss"][e * 30:(e + 1) * 30]) / 30 for e in range(3)]
-    assert per_episode[2] < 0.9 * per_episode[0], per_episode
-    assert ft["prior_alone_ood_after"] > ft["prior_alone_ood_before"] + 0.1
+    assert ft["through_controller"] is True
+    curve = ft["curve"]
+    assert all(row["grad_norm"] > 0 for row in curve[1:])  # the gradient reached the prior
+    assert curve[3]["loss"] < 0.9 * curve[1]["loss"], [row["loss"] for row in curve[1:]]
+    assert ft["tune"]["prior_alone_ood_after"] > ft["tune"]["prior_alone_ood_before"] + 0.1
 
 
 def test_overlapping_confirmation_seeds_are_refused(tmp_path):
