@@ -199,6 +199,11 @@ class Task(ABC):
         """[B] task progress in [0, 1] (eqs. 24-27): components averaged over the final 25% of the
         episode, then clipped; 0 on a collision."""
 
+    def episode_info(self, trace: EpisodeTrace, scene: Scene) -> dict[str, Any]:
+        """What the results record should say about the episodes beyond progress (JSON-ready; lists of one
+        entry per problem are pooled across seed blocks): e.g. a legged robot's falls. None by default."""
+        return {}
+
     def dynamics(self) -> Optional[Dynamics]:
         """The torch-native twin of the plant (differentiable, any device), or None."""
         return None

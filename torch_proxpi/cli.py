@@ -163,6 +163,7 @@ def results_record(cfg: DictConfig, scheme: Scheme, lam: float, uses_prior: bool
         "plant_s": log.timing["plant"], **throughput(cfg.seeds * steps, wall, log.timing["controller"]),
         "device": str(device), "backend": cfg.controller.backend, "version": __version__,
         **({"plant_info": log.plant_info} if log.plant_info else {}),
+        **({"task_info": log.task_info} if log.task_info else {}),
     }
 
 

@@ -74,9 +74,9 @@ def pool_arrays(folders: Sequence[Path], blocks: Sequence[dict[str, np.ndarray]]
             for key in sorted(keys)}
 
 
-def pool_prior_info(records: Sequence[dict]) -> dict | None:
-    """Per-problem lists joined; anything else must agree across blocks."""
-    infos = [record.get("prior_info") for record in records]
+def pool_info(records: Sequence[dict], name: str = "prior_info") -> dict | None:
+    """The records' ``name`` dicts (prior_info, task_info): per-problem lists joined; anything else must agree."""
+    infos = [record.get(name) for record in records]
     if all(info is None for info in infos):
         return None
     pooled = {}
@@ -88,7 +88,7 @@ def pool_prior_info(records: Sequence[dict]) -> dict | None:
         elif all(v == values[0] for v in values):
             pooled[key] = values[0]
         else:
-            raise ValueError(f"prior_info.{key}: the blocks disagree ({values}) and it is not per problem")
+            raise ValueError(f"{name}.{key}: the blocks disagree ({values}) and it is not per problem")
     return pooled
 
 
@@ -103,8 +103,9 @@ def pooled_record(folders: Sequence[Path], records: Sequence[dict], arrays: dict
               "pooled_from": [{"folder": str(f), "seed": r["seed"], "seeds": r["seeds"],
                                "config_sha256": r["config_sha256"], "git": r.get("git")}
                               for f, r in zip(folders, records)]}
-    if (info := pool_prior_info(records)) is not None:
-        record["prior_info"] = info
+    for name in ("prior_info", "task_info"):
+        if (info := pool_info(records, name)) is not None:
+            record[name] = info
     return record
 
 

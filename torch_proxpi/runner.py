@@ -85,6 +85,7 @@ class EpisodeLog:
     outline: Optional[np.ndarray] = None  # [B, P, 2] the robot at its collision (or final) step, for figures
     timing: dict[str, float] = field(default_factory=dict)  # seconds: controller, diagnostics, plant
     plant_info: dict = field(default_factory=dict)  # the trace's info: a hardware loop's timing and safety events
+    task_info: dict = field(default_factory=dict)  # the task's own account of the episodes (Task.episode_info)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Everything, for the compressed diagnostics file (what is absent is left out)."""
@@ -217,4 +218,5 @@ def episode_log(env: Env, task: Task, ess: list[Tensor], diagnostics: Optional[D
         outline=outline.cpu().numpy() if outline is not None else None,
         timing=clock,
         plant_info=dict(trace.info),
+        task_info=task.episode_info(trace, scene),
     )

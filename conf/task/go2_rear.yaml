@@ -1,7 +1,8 @@
 # @package _global_
 # Go2 rear-up (paper Sec. IV, Table IV "Go2 rear-up"): Menagerie's Go2 with the PD its velocity
 # policy was trained with (kp 25, kd 0.5); the decision variable is the 12 joint-position targets in
-# MuJoCo actuator order (FL, FR, RL, RR x hip, thigh, calf), bounded by the joint ranges.
+# MuJoCo actuator order (FL, FR, RL, RR x hip, thigh, calf), bounded by the joint ranges widened by
+# target_margin.
 # ood: true commands the rear-up (base 0.65 m, nose pitched up 90 degrees: why 90 in
 # tasks/locomotion/go2_rear.py); false commands the prior's own behaviour, standing at z_low, level.
 # Its prior is prior=unitree (the standing velocity policy): name it on the command line (the app's
@@ -10,12 +11,19 @@ task:
   _target_: torch_proxpi.tasks.locomotion.Go2RearTask
   _convert_: all
   ood: true
+  # [rad] PD targets may go this far past each joint's range, in the plant and the planning model alike: a
+  # target past the range is a torque request the robot's own PD accepts (kp * (target - q), the joint held
+  # at its limit); the torque limits (23.7 / 45.4 N m) stay the physical bound. Clipped to the range, the
+  # knees cannot be held straight enough to stand on the hind feet: they fold (issue 15).
+  target_margin: 0.6
   control_dt: 0.02       # [s] 50 Hz, the policy's step: one replan and one target vector per period
   episode_steps: 150     # 3 s; the last 25% (0.75 s) scores progress
   plant:
     timestep: 0.005      # x 4 per control period: reproduces the policy's standalone behaviour
   planning:
     timestep: 0.01       # x 2 per control period: ranks samples as the plant physics does, at half the cost
+    cone: pyramidal      # as the G1's: 2.25x faster rollouts than the plant's elliptic cone with impratio 100
+    impratio: 1.0        # (measured here, 128 x 40 steps: 0.82 against 1.85 CPU s); the plant keeps elliptic
   start:
     joint_angle: 0.05    # [rad] each seed offsets every joint uniformly within +-0.05 of the standing pose
   command:
@@ -27,9 +35,20 @@ task:
     nose: 15.0            # per squared distance of the nose (unit body x-axis) from the commanded one
     roll: 15.0            # per squared vertical component of the body y-axis
     balance: 60.0        # per m^2 of capture point from the support feet's midpoint (hind feet when rearing)
-    heading: 3.0         # per squared distance of the heading from the start's
+    heading: 3.0         # per squared distance of the body y-axis on the floor from the start's (any pitch)
     angular_velocity: 0.06   # per (rad/s)^2 of the base
     joint_velocity: 0.003    # per (rad/s)^2, summed over the joints
+    fall: 100.0          # per step from a rollout's first kneel or tip on (the limits below): kneeling must cost
+                         # more than the height and pitch it wins, for the rest of the horizon
+    rear_height: 0.59    # [m] the cost's rear-up height: below the ~0.60 m the hind legs can reach (z_high is 0.65)
+    rear_pitch_deg: 75.0 # the cost's rear-up pitch (1.31 rad): where the base reaches 0.594 m with the CoM over
+                         # the hind feet; near 90 balance and heading are ill-conditioned
+  falls:                 # kneels and tips (tasks/locomotion/falls.py): what the fall cost latches and results count
+    joint_clearance: 0.07  # [m] any knee or hip joint lower: knelt
+    trunk_clearance: 0.07  # [m] either trunk end (rear of the box, head) lower: knelt
+    max_pitch_deg: 110.0   # over backwards
+    min_pitch_deg: -35.0   # nose down
+    max_roll_deg: 40.0
   controller_defaults:   # Table I
     backend: mujoco
     noise: spline        # 4 knots interpolated over the 40 steps (measured against i.i.d.: see the report)

@@ -27,23 +27,30 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import mujoco
+import numpy as np
 import torch
 from torch import Tensor
 
 from torch_proxpi.tasks.base import EpisodeTrace, Scene
+from torch_proxpi.tasks.locomotion.falls import FallLimits, first_step, knelt, latched, pitch_from, tipped
 from torch_proxpi.tasks.locomotion.posture import body_axis, commanded_nose
 from torch_proxpi.tasks.locomotion.progress import rear_progress, stand_progress_go2
 from torch_proxpi.tasks.locomotion.task import (SENSOR_PREFIX, LocomotionProblem, LocomotionTask, StartPerturbation,
                                                 run_is_ood)
+from torch_proxpi.tasks.metrics import final_window_mean
 from torch_proxpi.tasks.params import build_params
 from torch_proxpi.tasks.unitree import GO2
 
 FEET = ("FL", "FR", "RL", "RR")
 HIND_FEET = ("RL", "RR")
+# The knee (calf body origin) and hip (thigh body origin) joints of every leg: near the floor, the robot kneels.
+LOW_JOINT_BODIES = tuple(f"{leg}_{part}" for leg in FEET for part in ("calf", "thigh"))
+# The trunk's ends in the base frame: the rear of its collision box and the head sphere's centre.
+TRUNK_ENDS = ((-0.1881, 0.0, 0.0), (0.293, 0.0, -0.06))
 
 
 @dataclass(frozen=True)
@@ -78,15 +85,30 @@ class RearCommand:
 
 @dataclass(frozen=True)
 class RearCost:
-    """Weights per control step (the cost scale: see conf/task/go2_rear.yaml)."""
+    """Weights per control step (the cost scale: see conf/task/go2_rear.yaml), and the cost's own rear-up targets.
+
+    rear_height / rear_pitch_deg: what the cost aims the rear-up at, below the ceiling (module docstring):
+    a height the hind legs cannot reach would keep trading balance for height it never gains.
+    fall: per step from a rollout's first kneel or tip on (tasks/locomotion/falls.py), to the horizon's end.
+    """
 
     height: float = 60.0  # per m^2 of base height error
     nose: float = 15.0  # per squared distance of the unit nose vector from the commanded one (0..4)
     roll: float = 15.0  # per squared vertical component of the body y-axis
     balance: float = 60.0  # per m^2 of capture point (xy) from the support feet's midpoint
-    heading: float = 3.0  # per squared distance of the heading (unit, xy) from the start's
+    heading: float = 3.0  # per squared distance of the body y-axis (xy) from the start's
     angular_velocity: float = 0.06  # per (rad/s)^2 of the base
     joint_velocity: float = 0.003  # per (rad/s)^2, summed over the joints
+    fall: float = 0.0  # per step, latched from the first kneel or tip of a rollout
+    rear_height: float | None = None  # [m] None: the command's z_high
+    rear_pitch_deg: float | None = None  # None: the command's pitch_deg
+
+    def __post_init__(self):
+        if self.rear_height is not None and not self.rear_height > 0:
+            raise ValueError(f"cost.rear_height: expected a positive height in m or None, got {self.rear_height}")
+        if self.rear_pitch_deg is not None and not 0 < self.rear_pitch_deg <= 180:
+            raise ValueError(f"cost.rear_pitch_deg: expected a nose-up pitch in (0, 180] or None, "
+                             f"got {self.rear_pitch_deg}")
 
 
 class Go2RearTask(LocomotionTask):
@@ -98,16 +120,30 @@ class Go2RearTask(LocomotionTask):
                  start: Mapping[str, Any] | StartPerturbation | None = None,
                  command: Mapping[str, Any] | RearCommand | None = None,
                  cost: Mapping[str, Any] | RearCost | None = None,
+                 falls: Mapping[str, Any] | FallLimits | None = None,
+                 target_margin: float = 0.0,
                  controller_defaults: Mapping[str, Any] | None = None):
         self.command = build_params(RearCommand, command, "go2_rear.command")
         self.weights = build_params(RearCost, cost, "go2_rear.cost")
+        self.falls = build_params(FallLimits, falls, "go2_rear.falls")
         super().__init__(control_dt, episode_steps, ood, plant or {"timestep": 0.005},
-                         planning or {"timestep": 0.01}, start, controller_defaults)
+                         planning or {"timestep": 0.01}, start, controller_defaults, target_margin)
+        model = self._robot.model
+        self._joint_bodies = [model.body(b).id for b in LOW_JOINT_BODIES]
+        self._trunk_ends = np.array(TRUNK_ENDS)
 
     def add_sensors(self, spec: mujoco.MjSpec) -> None:
         for foot in FEET:
             spec.add_sensor(name=f"{SENSOR_PREFIX}foot_{foot}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
                             objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=foot)
+        for body in LOW_JOINT_BODIES:
+            spec.add_sensor(name=f"{SENSOR_PREFIX}{body}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
+                            objtype=mujoco.mjtObj.mjOBJ_BODY, objname=body)
+        base = spec.body(self.robot.base_body)
+        for i, pos in enumerate(TRUNK_ENDS):
+            base.add_site(name=f"{SENSOR_PREFIX}trunk_end{i}", pos=pos)
+            spec.add_sensor(name=f"{SENSOR_PREFIX}trunk_end{i}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
+                            objtype=mujoco.mjtObj.mjOBJ_SITE, objname=f"{SENSOR_PREFIX}trunk_end{i}")
 
     def make_scene(self, problems: Sequence[LocomotionProblem]) -> RearScene:
         ood = run_is_ood(problems)
@@ -118,21 +154,45 @@ class Go2RearTask(LocomotionTask):
                          pitch=torch.full((B,), self.command.pitch if ood else 0.0, dtype=dtype),
                          heading=self.start_heading(problems), ood=torch.full((B,), ood))
 
+    def heading_drift(self, quat: Tensor, start_heading: Tensor) -> Tensor:
+        """The body y-axis on the floor against the start's: defined at every pitch, unlike the nose's floor
+        projection, which a small lean swings around when the trunk is near vertical."""
+        left = torch.stack((-start_heading[..., 1], start_heading[..., 0]), dim=-1)
+        return body_axis(quat, 1)[..., :2] - left
+
     def cost(self, state: Tensor, predicted: Tensor, actions: Tensor, scene: RearScene) -> Tensor:
         self.check_cost_inputs(state, predicted, actions, scene)
         physics, sensors = self.split_prediction(predicted)
         _, quat = self.base_pose(physics)
         w = self.weights
+        rear_height = scene.height if w.rear_height is None else torch.full_like(scene.height, w.rear_height)
+        rear_pitch = scene.pitch if w.rear_pitch_deg is None else torch.full_like(
+            scene.pitch, math.radians(w.rear_pitch_deg))
+        aimed = replace(scene, height=torch.where(scene.ood, rear_height, scene.height),
+                        pitch=torch.where(scene.ood, rear_pitch, scene.pitch))
         nose = body_axis(quat, 0)
-        target = commanded_nose(scene.heading, scene.pitch)[:, None, None]
+        target = commanded_nose(aimed.heading, aimed.pitch)[:, None, None]
         hind = sum(self.sensor(sensors, f"foot_{f}")[..., :2] for f in HIND_FEET) / len(HIND_FEET)
         every = sum(self.sensor(sensors, f"foot_{f}")[..., :2] for f in FEET) / len(FEET)
         support = torch.where(scene.ood[:, None, None, None], hind, every)
-        per_step = (self.steady_base_cost(physics, scene, w)
+        per_step = (self.steady_base_cost(physics, aimed, w)
                     + w.nose * (nose - target).square().sum(-1)
                     + w.roll * body_axis(quat, 1)[..., 2].square()
                     + w.balance * (self.capture_point(sensors) - support).square().sum(-1))
+        if w.fall:
+            joint_low = torch.stack([self.sensor(sensors, b)[..., 2] for b in LOW_JOINT_BODIES], -1).amin(-1)
+            trunk_low = torch.stack([self.sensor(sensors, f"trunk_end{i}")[..., 2] for i in range(len(TRUNK_ENDS))],
+                                    -1).amin(-1)
+            fallen = (knelt(joint_low, trunk_low, self.falls)
+                      | tipped(quat, scene.heading[:, None, None], self.falls))
+            per_step = per_step + w.fall * latched(fallen).to(per_step.dtype)
         return per_step.sum(-1)
+
+    def measure(self, model: mujoco.MjModel, data: mujoco.MjData) -> dict[str, np.ndarray]:
+        """The base, and the lowest knee / hip joint and trunk end: what :meth:`episode_info` counts falls from."""
+        trunk = data.xpos[self._base][:, None] + data.xmat[self._base].reshape(3, 3) @ self._trunk_ends.T
+        return {**super().measure(model, data), "joint_low": np.array(data.xpos[self._joint_bodies, 2].min()),
+                "trunk_low": np.array(trunk[2].min())}
 
     def progress(self, trace: EpisodeTrace, scene: RearScene) -> Tensor:
         height, quat = trace.signals["base_height"][:, 1:], trace.signals["base_quat"][:, 1:]
@@ -141,3 +201,19 @@ class Go2RearTask(LocomotionTask):
         stand = stand_progress_go2(height, quat, scene.heading, scene.height, c.z_low, c.z_high, c.pitch)
         progress = torch.where(scene.ood, rear, stand)
         return torch.where(trace.collided, torch.zeros_like(progress), progress)
+
+    def episode_info(self, trace: EpisodeTrace, scene: RearScene) -> dict[str, Any]:
+        """Per seed: kneel_steps, the control steps with a knee / hip joint or trunk end near the floor;
+        fall_step, the first step knelt or tipped (falls.py; -1: never); final_height / final_pitch_deg,
+        the base height and nose-up pitch over eq. (26)'s final window. The limits are the cost's."""
+        signals = trace.signals
+        quat = signals["base_quat"][:, 1:]
+        down = knelt(signals["joint_low"][:, 1:], signals["trunk_low"][:, 1:], self.falls)
+        fallen = down | tipped(quat, scene.heading[:, None], self.falls)
+        pitch = torch.rad2deg(pitch_from(quat, scene.heading[:, None]))
+        return {"fall_definition": "a knee or hip joint below falls.joint_clearance or a trunk end below "
+                                   "falls.trunk_clearance (knelt), or pitch / roll outside the falls limits (tipped)",
+                "falls": asdict(self.falls),
+                "kneel_steps": down.sum(-1).tolist(), "fall_step": first_step(fallen).tolist(),
+                "final_height": final_window_mean(signals["base_height"][:, 1:]).tolist(),
+                "final_pitch_deg": final_window_mean(pitch).tolist()}

@@ -2,7 +2,7 @@
 
 The robot is :func:`robot_spec` (Menagerie's scene with the PD the locomotion policy was trained
 with); the decision variable is one joint-position target per actuator in MuJoCo actuator order,
-bounded by the joint ranges. Every seed starts from the standing pose with its joint angles
+bounded by the joint ranges widened by the task's ``target_margin`` (0 unless set; see robot_spec). Every seed starts from the standing pose with its joint angles
 perturbed a little (and the base lowered until the lowest foot touches the floor), with the standing
 targets as the PD's hold; a seed also seeds the controller's noise stream. The cost reads the
 predicted full physics state and the task's own sensors (whole-body centre of mass and its
@@ -71,8 +71,11 @@ class LocomotionTask(MujocoTask):
 
     def __init__(self, control_dt: float, episode_steps: int, ood: bool, plant: Mapping[str, Any],
                  planning: Mapping[str, Any], start: Mapping[str, Any] | StartPerturbation | None,
-                 controller_defaults: Mapping[str, Any] | None):
+                 controller_defaults: Mapping[str, Any] | None, target_margin: float = 0.0):
         self.start = build_params(StartPerturbation, start, f"{self.name}.start")
+        if not target_margin >= 0:
+            raise ValueError(f"{self.name}.target_margin: expected a non-negative angle in rad, got {target_margin}")
+        self.target_margin = float(target_margin)  # plant and planning model alike (both built by build_spec)
         self._robot = robot_model(self.robot, PLANT_PHYSICS)  # kinematics, joint map, standing pose
         self.source_files = MujocoTask.model_files(menagerie_dir(self.robot.menagerie_name))
         super().__init__(control_dt, episode_steps, ood, plant, planning, controller_defaults)
@@ -96,7 +99,7 @@ class LocomotionTask(MujocoTask):
         """Add the sensors the cost reads, each named with SENSOR_PREFIX."""
 
     def build_spec(self, problem: MujocoProblem) -> mujoco.MjSpec:
-        spec = robot_spec(self.robot)
+        spec = robot_spec(self.robot, target_margin=self.target_margin)
         base = self.robot.base_body
         spec.add_sensor(name=f"{SENSOR_PREFIX}com", type=mujoco.mjtSensor.mjSENS_SUBTREECOM,
                         objtype=mujoco.mjtObj.mjOBJ_BODY, objname=base)
@@ -130,7 +133,7 @@ class LocomotionTask(MujocoTask):
 
     # ------------------------------------------------------------------ control
     def action_bounds(self) -> tuple[Tensor, Tensor]:
-        """The joint ranges, which the PD targets inherit."""
+        """The PD targets' range: the joint ranges widened by ``target_margin`` (see robot_spec)."""
         return self._low.clone(), self._high.clone()
 
     def initial_nominal(self, state: Tensor, horizon: int) -> Tensor:
@@ -157,11 +160,14 @@ class LocomotionTask(MujocoTask):
         joint speeds; ``scene`` has ``height`` [B] and ``heading`` [B, 2], ``weights`` those four weights."""
         position, quat = self.base_pose(physics)
         qvel = self.layout.qvel(physics)
-        drift = heading(quat) - scene.heading[:, None, None]
         return (weights.height * (position[..., 2] - scene.height[:, None, None]).square()
-                + weights.heading * drift.square().sum(-1)
+                + weights.heading * self.heading_drift(quat, scene.heading[:, None, None]).square().sum(-1)
                 + weights.angular_velocity * qvel[..., 3:6].square().sum(-1)
                 + weights.joint_velocity * qvel[..., 6:].square().sum(-1))
+
+    def heading_drift(self, quat: Tensor, start_heading: Tensor) -> Tensor:
+        """[..., 2] how far the heading (the nose on the floor) has turned from the start's [..., 2]."""
+        return heading(quat) - start_heading
 
     def check_cost_inputs(self, state: Tensor, predicted: Tensor, actions: Tensor, scene) -> None:
         check_rollout_inputs(state, actions, self.layout.size, self.action_dim)

@@ -110,13 +110,20 @@ class RobotModel:
         return state
 
 
-def robot_spec(robot: UnitreeRobot, cone: str = "elliptic", impratio: float = 100.0) -> mujoco.MjSpec:
+def robot_spec(robot: UnitreeRobot, cone: str = "elliptic", impratio: float = 100.0,
+               target_margin: float = 0.0) -> mujoco.MjSpec:
     """Menagerie's scene of ``robot`` with the trained PD, its training-closer joints and feet, and the contacts.
 
+    target_margin: [rad] how far past each joint's range a PD target may go (0: the range itself).
+    A target past the range is a torque request the robot's own PD accepts: the PD pushes the joint
+    against its limit with kp * (target - q), up to the actuator's torque limit, which stays the
+    physical bound (on the Go2 a knee target clipped to its range cannot hold a rear-up: issue 15).
     The timestep and solver iterations are left to the caller (:func:`apply_physics`, or the generic
     MuJoCo task's own compile step).
     """
     check_cone(cone)
+    if not target_margin >= 0:
+        raise ValueError(f"target_margin: expected a non-negative angle in rad, got {target_margin}")
     spec = menagerie_spec(robot.menagerie_name, "scene")
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = CONES[cone]
@@ -131,8 +138,13 @@ def robot_spec(robot: UnitreeRobot, cone: str = "elliptic", impratio: float = 10
     if robot.foot_condim is not None:
         for name in robot.foot_geoms:
             spec.geom(name).condim = robot.foot_condim
+    joint_range = {joint.name: joint.range.copy() for joint in spec.joints}
     for actuator in spec.actuators:
         _make_position_pd(actuator, *robot.joint_gains(actuator.target))
+        if target_margin > 0:
+            low, high = joint_range[actuator.target]
+            actuator.inheritrange = 0.0
+            actuator.ctrlrange = (low - target_margin, high + target_margin)
     return spec
 
 

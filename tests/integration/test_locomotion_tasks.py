@@ -129,3 +129,51 @@ def test_a_deploy_file_trained_with_other_gains_is_a_clear_error_through_the_app
     deploy.write_text(deploy.read_text().replace("stiffness: [25.0,", "stiffness: [30.0,", 1))
     message = refused(tmp_path, copy)
     assert "'FR_hip_joint' was trained with kp=30.0" in message
+
+
+def test_go2_targets_may_pass_the_joint_ranges_by_the_margin_in_plant_and_planning_model_alike():
+    task = Go2RearTask(target_margin=0.6)
+    robot = task._robot
+    low, high = task.action_bounds()
+    assert np.allclose(low.numpy(), robot.ctrl_low - 0.6, atol=1e-6)
+    assert np.allclose(high.numpy(), robot.ctrl_high + 0.6, atol=1e-6)
+    env = task.make_env([0])
+    plant = env.models[0]
+    planning = task.compile(env.problems[0], task.planning)
+    assert np.allclose(plant.actuator_ctrlrange, planning.actuator_ctrlrange)
+    # the torque limits stay the physical bound
+    assert np.allclose(np.abs(plant.actuator_forcerange).max(-1), [23.7, 23.7, 45.43] * 4)
+    with pytest.raises(ValueError, match="target_margin"):
+        Go2RearTask(target_margin=-0.1)
+
+
+def collapse(task, env, steps):
+    """Knees folded and the thighs swung forward: the Go2 sits down on its shins and trunk."""
+    target = torch.as_tensor(task._robot.standing_ctrl.copy(), dtype=torch.get_default_dtype())
+    target[2::3] = -2.7
+    state = env.reset()
+    for _ in range(steps):
+        state = env.step(target[None].expand(env.batch_size, -1))
+    return target
+
+
+def test_go2_kneeling_is_counted_in_the_record_and_costs_more_than_the_stand():
+    task = Go2RearTask(cost={"fall": 100.0}, target_margin=0.6)
+    env = task.make_env([0])
+    target = collapse(task, env, 40)
+    info = task.episode_info(env.trace(), env.scene)
+    assert info["kneel_steps"][0] > 10 and info["fall_step"][0] >= 0 and info["final_height"][0] < 0.2
+    standing = task.make_env([0])
+    state = standing.reset()
+    for _ in range(20):
+        state = standing.step(task.initial_nominal(state, 1)[:, 0])
+    info = task.episode_info(standing.trace(), standing.scene)
+    assert info["kneel_steps"] == [0] and info["fall_step"] == [-1] and abs(info["final_pitch_deg"][0]) < 5
+    # from the stand, a horizon that folds the knees pays the latched fall term on top of the rest
+    state = standing.reset()
+    hold = task.initial_nominal(state, 30)[:, None]
+    fold = target[None, None, None].expand_as(hold)
+    actions = torch.cat([hold, fold], 1)
+    with task.make_planning_model(standing, "mujoco") as model:
+        costs = task.cost(state, model.rollout(state, actions), actions, standing.scene)[0]
+    assert costs[1] > costs[0] + 100.0
