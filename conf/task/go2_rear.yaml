@@ -31,10 +31,10 @@ task:
     z_high: 0.65         # [m] eq. 26 (full height progress); the commanded base height
     pitch_deg: 90.0      # commanded nose-up pitch; phi = 1 - angle(nose, commanded nose) / pitch
   cost:                  # per control step, summed over the horizon (the cost scale: see the task module)
-    height: 60.0         # per m^2 of base height error
+    height: 150.0        # per m^2 of base height error
     nose: 15.0            # per squared distance of the nose (unit body x-axis) from the commanded one
     roll: 15.0            # per squared vertical component of the body y-axis
-    balance: 60.0        # per m^2 of capture point from the support feet's midpoint (hind feet when rearing)
+    balance: 150.0       # per m^2 of capture point from the support feet's midpoint (hind feet when rearing)
     heading: 3.0         # per squared distance of the body y-axis on the floor from the start's (any pitch)
     angular_velocity: 0.06   # per (rad/s)^2 of the base
     joint_velocity: 0.003    # per (rad/s)^2, summed over the joints
@@ -44,8 +44,8 @@ task:
     rear_pitch_deg: 75.0 # the cost's rear-up pitch (1.31 rad): where the base reaches 0.594 m with the CoM over
                          # the hind feet; near 90 balance and heading are ill-conditioned
   falls:                 # kneels and tips (tasks/locomotion/falls.py): what the fall cost latches and results count
-    joint_clearance: 0.07  # [m] any knee or hip joint lower: knelt
-    trunk_clearance: 0.07  # [m] either trunk end (rear of the box, head) lower: knelt
+    joint_clearance: 0.03  # [m] any knee or hip joint lower: knelt (a crouch keeps the knees at 0.03-0.06)
+    trunk_clearance: 0.06  # [m] either trunk end (rear of the box, head) lower: knelt
     max_pitch_deg: 110.0   # over backwards
     min_pitch_deg: -35.0   # nose down
     max_roll_deg: 40.0

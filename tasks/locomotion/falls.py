@@ -22,10 +22,15 @@ from torch_proxpi.tasks.locomotion.posture import body_axis
 class FallLimits:
     """joint_clearance / trunk_clearance: [m] heights of the knee and hip joints / trunk ends below which
     the robot has knelt; max_pitch_deg / min_pitch_deg: nose-up pitch (from the start's heading, past
-    90 when over backwards) outside which it has tipped; max_roll_deg likewise for the roll."""
+    90 when over backwards) outside which it has tipped; max_roll_deg likewise for the roll.
 
-    joint_clearance: float = 0.07
-    trunk_clearance: float = 0.07
+    On the Go2 a knee joint 0.03 m up is its calf on the floor (kneeling puts it at 0.006-0.016 m), while a
+    deep crouch keeps it at 0.03-0.06 m: a higher clearance (0.07) counts every sampled crouch from the
+    sagging stand as a fall, and a cost that every sample pays ranks none of them (measured, seed 0).
+    A trunk end 0.06 m up is the trunk box (half-height 0.057 m) or the head sphere (0.047) on the floor."""
+
+    joint_clearance: float = 0.03
+    trunk_clearance: float = 0.06
     max_pitch_deg: float = 110.0
     min_pitch_deg: float = -35.0
     max_roll_deg: float = 40.0

@@ -15,7 +15,17 @@ with the trunk level (see tasks/locomotion/progress.py for its score).
 Cost per control step, summed over the horizon (weights in conf/task/go2_rear.yaml): squared base
 height error, squared distance of the nose (body x-axis) from the commanded nose direction, roll
 (the body y-axis leaving the floor plane), the capture point's distance from the support feet
-(the hind feet when rearing, all four when standing), heading drift, base angular and joint speeds.
+(the hind feet when rearing, all four when standing; MJPC's biped mode keeps it there too), heading
+drift (of the body y-axis, defined at every pitch), base angular and joint speeds, and a latched
+fall term: from a rollout's first kneel (a knee or hip joint, or a trunk end, near the floor) or tip
+on, every later step pays ``cost.fall`` (tasks/locomotion/falls.py). Without it, sitting back on the
+hind shins (base 0.41 m, 85 degrees) removes 90% of the standing cost and every scheme that leaves
+the prior settles there (issue 15). The rear-up cost aims below the ceiling (``cost.rear_height``,
+``cost.rear_pitch_deg``); the metric keeps the command (z_high 0.65 m, 90 degrees).
+
+The decision variable's bounds: PD targets may go ``target_margin`` past the joint ranges (see
+tasks/unitree/model.py::robot_spec): clipped to the range, a knee target cannot hold the hind legs
+straight enough to carry the rear-up, and the knees fold onto the floor within 0.5 s.
 
 Cost scale (what alpha's pull is measured against): from the standing start one control step costs
 about 42 (nose 30, height 7, balance 2), a 40-step horizon about 1.7e3, and Table I's lambda=10
