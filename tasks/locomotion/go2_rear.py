@@ -28,8 +28,9 @@ tasks/unitree/model.py::robot_spec): clipped to the range, a knee target cannot 
 straight enough to carry the rear-up, and the knees fold onto the floor within 0.5 s.
 
 Cost scale (what alpha's pull is measured against): from the standing start one control step costs
-about 42 (nose 30, height 7, balance 2), a 40-step horizon about 1.7e3, and Table I's lambda=10
-weights the spline samples at ESS/K ~0.2 (measured, seed 0). ProxPI's term alpha ||V - U_p||^2
+about 41 (nose 22, height 13, balance 7), a 40-step horizon about 1.6e3 (a fall early in it 4e3
+more), and Table I's lambda=10 weights the spline samples at a median ESS/K of 0.02-0.11 over an
+episode (measured, seeds 0-1 and 1000-1002). ProxPI's term alpha ||V - U_p||^2
 with alpha=5 adds 5 * 480 * sigma^2 = 24 for a sample at sigma=0.1 around a nominal on the prior,
 and about 300 for a rear-up nominal 0.5 rad from the standing targets on 6 of the 12 joints.
 """
@@ -102,16 +103,16 @@ class RearCost:
     fall: per step from a rollout's first kneel or tip on (tasks/locomotion/falls.py), to the horizon's end.
     """
 
-    height: float = 60.0  # per m^2 of base height error
+    height: float = 150.0  # per m^2 of base height error
     nose: float = 15.0  # per squared distance of the unit nose vector from the commanded one (0..4)
     roll: float = 15.0  # per squared vertical component of the body y-axis
-    balance: float = 60.0  # per m^2 of capture point (xy) from the support feet's midpoint
+    balance: float = 150.0  # per m^2 of capture point (xy) from the support feet's midpoint
     heading: float = 3.0  # per squared distance of the body y-axis (xy) from the start's
     angular_velocity: float = 0.06  # per (rad/s)^2 of the base
     joint_velocity: float = 0.003  # per (rad/s)^2, summed over the joints
-    fall: float = 0.0  # per step, latched from the first kneel or tip of a rollout
-    rear_height: float | None = None  # [m] None: the command's z_high
-    rear_pitch_deg: float | None = None  # None: the command's pitch_deg
+    fall: float = 100.0  # per step, latched from the first kneel or tip of a rollout (0: off)
+    rear_height: float | None = 0.59  # [m] None: the command's z_high
+    rear_pitch_deg: float | None = 75.0  # None: the command's pitch_deg
 
     def __post_init__(self):
         if self.rear_height is not None and not self.rear_height > 0:
@@ -131,13 +132,14 @@ class Go2RearTask(LocomotionTask):
                  command: Mapping[str, Any] | RearCommand | None = None,
                  cost: Mapping[str, Any] | RearCost | None = None,
                  falls: Mapping[str, Any] | FallLimits | None = None,
-                 target_margin: float = 0.0,
+                 target_margin: float = 0.6,
                  controller_defaults: Mapping[str, Any] | None = None):
         self.command = build_params(RearCommand, command, "go2_rear.command")
         self.weights = build_params(RearCost, cost, "go2_rear.cost")
         self.falls = build_params(FallLimits, falls, "go2_rear.falls")
         super().__init__(control_dt, episode_steps, ood, plant or {"timestep": 0.005},
-                         planning or {"timestep": 0.01}, start, controller_defaults, target_margin)
+                         planning or {"timestep": 0.01, "cone": "pyramidal", "impratio": 1.0}, start,
+                         controller_defaults, target_margin)
         model = self._robot.model
         self._joint_bodies = [model.body(b).id for b in LOW_JOINT_BODIES]
         self._trunk_ends = np.array(TRUNK_ENDS)

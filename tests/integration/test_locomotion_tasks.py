@@ -25,11 +25,13 @@ def task(request):
     return TASKS[request.param]()
 
 
-def test_the_task_commands_joint_targets_within_the_joint_ranges_from_perturbed_stands(task):
+def test_the_task_commands_joint_targets_within_its_bounds_from_perturbed_stands(task):
     robot = task._robot
     low, high = task.action_bounds()
     assert task.action_dim == robot.nu == low.shape[0] and torch.all(low < high)
-    assert np.allclose(low.numpy(), robot.ctrl_low, atol=1e-6) and np.allclose(high.numpy(), robot.ctrl_high, atol=1e-6)
+    margin = getattr(task, "target_margin", 0.0)  # the Go2's targets may pass the joint ranges
+    assert np.allclose(low.numpy(), robot.ctrl_low - margin, atol=1e-6)
+    assert np.allclose(high.numpy(), robot.ctrl_high + margin, atol=1e-6)
     starts = [task.start_qpos(s) for s in (0, 1)]
     offsets = starts[0][robot.joint_qpos] - robot.standing_qpos[robot.joint_qpos]
     assert 0 < np.abs(offsets).max() <= task.start.joint_angle + 1e-12
