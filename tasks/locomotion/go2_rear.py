@@ -46,12 +46,11 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from torch_proxpi.tasks.base import EpisodeTrace, Scene
+from torch_proxpi.contract.task import EpisodeTrace, Scene
 from torch_proxpi.tasks.locomotion.falls import FallLimits, first_step, knelt, latched, pitch_from, tipped
 from torch_proxpi.tasks.locomotion.posture import body_axis, commanded_nose
 from torch_proxpi.tasks.locomotion.progress import rear_progress, stand_progress_go2
-from torch_proxpi.tasks.locomotion.task import (SENSOR_PREFIX, LocomotionProblem, LocomotionTask, StartPerturbation,
-                                                run_is_ood)
+from torch_proxpi.tasks.locomotion.task import SENSOR_PREFIX, LocomotionProblem, LocomotionTask, run_is_ood
 from torch_proxpi.tasks.metrics import final_window_mean
 from torch_proxpi.tasks.params import build_params
 from torch_proxpi.tasks.unitree import GO2
@@ -125,21 +124,15 @@ class RearCost:
 class Go2RearTask(LocomotionTask):
     name = "go2_rear"
     robot = GO2
+    command_type = RearCommand
+    cost_type = RearCost
+    default_planning = {"timestep": 0.01, "cone": "pyramidal", "impratio": 1.0}
+    default_target_margin = 0.6
 
-    def __init__(self, control_dt: float = 0.02, episode_steps: int = 150, ood: bool = True,
-                 plant: Mapping[str, Any] | None = None, planning: Mapping[str, Any] | None = None,
-                 start: Mapping[str, Any] | StartPerturbation | None = None,
-                 command: Mapping[str, Any] | RearCommand | None = None,
-                 cost: Mapping[str, Any] | RearCost | None = None,
-                 falls: Mapping[str, Any] | FallLimits | None = None,
-                 target_margin: float = 0.6,
-                 controller_defaults: Mapping[str, Any] | None = None):
-        self.command = build_params(RearCommand, command, "go2_rear.command")
-        self.weights = build_params(RearCost, cost, "go2_rear.cost")
+    def __init__(self, *args: Any, falls: Mapping[str, Any] | FallLimits | None = None, **kwargs: Any):
+        """LocomotionTask's settings, and ``falls``: what counts as a kneel or a tip (falls.FallLimits)."""
         self.falls = build_params(FallLimits, falls, "go2_rear.falls")
-        super().__init__(control_dt, episode_steps, ood, plant or {"timestep": 0.005},
-                         planning or {"timestep": 0.01, "cone": "pyramidal", "impratio": 1.0}, start,
-                         controller_defaults, target_margin)
+        super().__init__(*args, **kwargs)
         model = self._robot.model
         self._joint_bodies = [model.body(b).id for b in LOW_JOINT_BODIES]
         self._trunk_ends = np.array(TRUNK_ENDS)

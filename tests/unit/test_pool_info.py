@@ -1,7 +1,7 @@
 """Pooling the records' per-problem info (prior_info, task_info) across seed blocks (no runs)."""
 import pytest
 
-from torch_proxpi.pool import pool_info
+from torch_proxpi.app.pool import pool_info
 
 
 def block(seeds, **info):
