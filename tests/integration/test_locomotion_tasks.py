@@ -98,6 +98,8 @@ def test_a_short_run_through_the_app_writes_results(tmp_path, name, scheme):
     assert len(record["progress"]) == 1 and np.isfinite(record["progress"]).all()
     assert any(p.endswith("policy.onnx") for p in record["files_sha256"])
     assert record["prior_info"] == {"nan_steps": [0]}
+    if name == "go2_rear":  # kneels and falls per seed
+        assert record["task_info"]["kneel_steps"] == [0] and record["task_info"]["fall_step"] == [-1]
     with np.load(out / "diagnostics.npz") as diagnostics:
         assert diagnostics["base_height"].shape == (1, 4) and diagnostics["base_quat"].shape == (1, 4, 4)
 
