@@ -25,11 +25,13 @@ def task(request):
     return TASKS[request.param]()
 
 
-def test_the_task_commands_joint_targets_within_the_joint_ranges_from_perturbed_stands(task):
+def test_the_task_commands_joint_targets_within_its_bounds_from_perturbed_stands(task):
     robot = task._robot
     low, high = task.action_bounds()
     assert task.action_dim == robot.nu == low.shape[0] and torch.all(low < high)
-    assert np.allclose(low.numpy(), robot.ctrl_low, atol=1e-6) and np.allclose(high.numpy(), robot.ctrl_high, atol=1e-6)
+    margin = getattr(task, "target_margin", 0.0)  # the Go2's targets may pass the joint ranges
+    assert np.allclose(low.numpy(), robot.ctrl_low - margin, atol=1e-6)
+    assert np.allclose(high.numpy(), robot.ctrl_high + margin, atol=1e-6)
     starts = [task.start_qpos(s) for s in (0, 1)]
     offsets = starts[0][robot.joint_qpos] - robot.standing_qpos[robot.joint_qpos]
     assert 0 < np.abs(offsets).max() <= task.start.joint_angle + 1e-12
@@ -96,6 +98,8 @@ def test_a_short_run_through_the_app_writes_results(tmp_path, name, scheme):
     assert len(record["progress"]) == 1 and np.isfinite(record["progress"]).all()
     assert any(p.endswith("policy.onnx") for p in record["files_sha256"])
     assert record["prior_info"] == {"nan_steps": [0]}
+    if name == "go2_rear":  # kneels and falls per seed
+        assert record["task_info"]["kneel_steps"] == [0] and record["task_info"]["fall_step"] == [-1]
     with np.load(out / "diagnostics.npz") as diagnostics:
         assert diagnostics["base_height"].shape == (1, 4) and diagnostics["base_quat"].shape == (1, 4, 4)
 
@@ -131,3 +135,51 @@ def test_a_deploy_file_trained_with_other_gains_is_a_clear_error_through_the_app
     deploy.write_text(deploy.read_text().replace("stiffness: [25.0,", "stiffness: [30.0,", 1))
     message = refused(tmp_path, copy)
     assert "'FR_hip_joint' was trained with kp=30.0" in message
+
+
+def test_go2_targets_may_pass_the_joint_ranges_by_the_margin_in_plant_and_planning_model_alike():
+    task = Go2RearTask(target_margin=0.6)
+    robot = task._robot
+    low, high = task.action_bounds()
+    assert np.allclose(low.numpy(), robot.ctrl_low - 0.6, atol=1e-6)
+    assert np.allclose(high.numpy(), robot.ctrl_high + 0.6, atol=1e-6)
+    env = task.make_env([0])
+    plant = env.models[0]
+    planning = task.compile(env.problems[0], task.planning)
+    assert np.allclose(plant.actuator_ctrlrange, planning.actuator_ctrlrange)
+    # the torque limits stay the physical bound
+    assert np.allclose(np.abs(plant.actuator_forcerange).max(-1), [23.7, 23.7, 45.43] * 4)
+    with pytest.raises(ValueError, match="target_margin"):
+        Go2RearTask(target_margin=-0.1)
+
+
+def collapse(task, env, steps):
+    """Knees folded and the thighs swung forward: the Go2 sits down on its shins and trunk."""
+    target = torch.as_tensor(task._robot.standing_ctrl.copy(), dtype=torch.get_default_dtype())
+    target[2::3] = -2.7
+    state = env.reset()
+    for _ in range(steps):
+        state = env.step(target[None].expand(env.batch_size, -1))
+    return target
+
+
+def test_go2_kneeling_is_counted_in_the_record_and_costs_more_than_the_stand():
+    task = Go2RearTask(cost={"fall": 100.0}, target_margin=0.6)
+    env = task.make_env([0])
+    target = collapse(task, env, 40)
+    info = task.episode_info(env.trace(), env.scene)
+    assert info["kneel_steps"][0] > 10 and info["fall_step"][0] >= 0 and info["final_height"][0] < 0.2
+    standing = task.make_env([0])
+    state = standing.reset()
+    for _ in range(20):
+        state = standing.step(task.initial_nominal(state, 1)[:, 0])
+    info = task.episode_info(standing.trace(), standing.scene)
+    assert info["kneel_steps"] == [0] and info["fall_step"] == [-1] and abs(info["final_pitch_deg"][0]) < 5
+    # from the stand, a horizon that folds the knees pays the latched fall term on top of the rest
+    state = standing.reset()
+    hold = task.initial_nominal(state, 30)[:, None]
+    fold = target[None, None, None].expand_as(hold)
+    actions = torch.cat([hold, fold], 1)
+    with task.make_planning_model(standing, "mujoco") as model:
+        costs = task.cost(state, model.rollout(state, actions), actions, standing.scene)[0]
+    assert costs[1] > costs[0] + 100.0

@@ -31,4 +31,5 @@ def results_record(cfg: DictConfig, settings: ControllerSettings, scheme: Scheme
         **({"plant_info": log.plant_info} if log.plant_info else {}),
         # A plant that ended the episodes early (a robot's safety stop): its reason, and the steps that ran.
         "stopped": log.stopped, "steps_run": steps_run, "steps": steps,
+        **({"task_info": log.task_info} if log.task_info else {}),
     }

@@ -97,6 +97,7 @@ class EpisodeLog:
     plant_info: dict = field(default_factory=dict)  # the trace's info: a hardware loop's timing and safety events
     scheme_statistics: dict[str, np.ndarray] = field(default_factory=dict)  # each [N, B]: alpha_t (adaptive)
     stopped: Optional[str] = None  # why the plant ended the episodes early (a robot's safety stop), or None
+    task_info: dict = field(default_factory=dict)  # the task's own account of the episodes (Task.episode_info)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Everything, for the compressed diagnostics file (what is absent is left out)."""
@@ -198,4 +199,5 @@ def episode_log(env: Env, task: Task, ess: list[Tensor], diagnostics: Optional[D
         plant_info=dict(trace.info),
         scheme_statistics={k: stacked(v) for k, v in (scheme_statistics or {}).items()},
         stopped=stopped,
+        task_info=task.episode_info(trace, scene),
     )
