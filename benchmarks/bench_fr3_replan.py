@@ -27,17 +27,11 @@ from torch_proxpi import MPPI, schemes
 from torch_proxpi.app.runner import TaskCost
 from torch_proxpi.priors.flow_matching.prior import load_flow_prior
 from torch_proxpi.priors.flow_matching.task_config import fr3_task
+from timing import median_seconds as _median_seconds
 
 
 def median_seconds(fn, repeats: int) -> float:
-    for _ in range(3):
-        fn()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
+    return _median_seconds(fn, repeats, warmup=3)
 
 
 def ranks(x: np.ndarray) -> np.ndarray:

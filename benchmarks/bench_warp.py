@@ -19,10 +19,10 @@ import os
 import time
 
 import mujoco
-import numpy as np
 import torch
 from hydra import compose, initialize_config_module
 from hydra.utils import instantiate
+from timing import median_seconds
 
 # Table IV's schemes per robot: conf/experiment/ood_table_locomotion.yaml's seven; the FR3 adds residual_mppi.
 TABLE_IV_SCHEMES = {"fr3_obstacle": 8, "go2_rear": 7, "g1_squat": 7}
@@ -33,16 +33,6 @@ def make_task(name: str):
     with initialize_config_module("torch_proxpi.conf", version_base=None):
         cfg = compose("config", overrides=[f"task={name}", "task.ood=true"])
     return instantiate(cfg.task, _convert_="all"), cfg
-
-
-def seconds_per_call(fn, repeats: int) -> float:
-    fn()  # warm: pools, buffers, caches
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
 
 
 def bench_robot(name: str, batches: list[int], device: torch.device, K: int | None, T: int | None,
@@ -76,7 +66,7 @@ def bench_robot(name: str, batches: list[int], device: torch.device, K: int | No
                     torch.cuda.synchronize(on)
                 return cost
 
-            seconds = seconds_per_call(replan, repeats)
+            seconds = median_seconds(replan, repeats)
             model.close()
             steps = B * K * T * substeps
             table_iv_s = TABLE_IV_SCHEMES[name] * task.episode_steps * seconds * TABLE_IV_SEEDS / B
