@@ -77,6 +77,13 @@ def train(data: dict, horizon: int, steps: int, batch: int, lr: float, hidden: i
     return flow, time.perf_counter() - start
 
 
+def demo_settings(part: dict) -> dict:
+    """What a demo file was generated with (the demos command's arguments it records)."""
+    seeds = part["seeds"]
+    return {"demos": int(len(seeds)), "first_seed": int(seeds.min()), "last_seed": int(seeds.max()),
+            "perturbation": float(part["perturbation"]), "correlation_s": float(part["correlation_s"])}
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, nargs="+", default=[Path("outputs/fr3_demos.pt")],
@@ -115,6 +122,7 @@ def main(argv: list[str] | None = None) -> None:
             sys.argv[1:] if argv is None else argv),
         "arguments": {k: str(v) for k, v in vars(args).items()},
         "data_sha256": {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in args.data},
+        "data": {str(p): demo_settings(part) for p, part in zip(args.data, parts)},
         "demos": int(len(data["length"])), "demo_steps": int(data["length"].sum()),
         "demo_wall_s": sum(float(p["wall_s"]) for p in parts), "perturbation": parts[0]["perturbation"],
         "train_wall_s": wall_s, "torch": str(torch.__version__),

@@ -131,3 +131,33 @@ def test_a_missing_committed_checkpoint_points_to_the_config_that_makes_it():
     task, _ = fr3_task()
     with pytest.raises(FileNotFoundError, match="prior.checkpoint=no_such.pt: .*conf/prior/"):
         load_flow_prior(task, T, checkpoint="no_such.pt")
+
+
+def test_the_plain_checkpoint_differs_from_the_committed_one_only_in_its_demonstrations():
+    """prior=flow_plain (issue 16): the paper's recipe, the same network and training settings as fr3_flow.pt,
+    trained on the same demo seeds without the DART perturbations."""
+    from torch_proxpi.contract.parameters import check_task_match
+    from torch_proxpi.priors.flow_matching.checkpoint import CHECKPOINT_DIR
+
+    plain_path = CHECKPOINT_DIR / "fr3_flow_plain.pt"
+    plain, payload = load_flow(plain_path)
+    _, committed = load_flow(DEFAULT_CHECKPOINT)
+    assert plain_path.stat().st_size < 5e6
+    assert payload["metadata"]["perturbation"] == 0.0 and committed["metadata"]["perturbation"] == 0.05
+    assert payload["architecture"] == committed["architecture"]
+    # the same task parameters (a key added to the task since, such as plant.cone, reads None in both)
+    check_task_match("fr3_flow_plain.pt", payload["task_parameters"], committed["task_parameters"], "", False)
+    training = ("steps", "batch", "lr", "hidden", "layers", "seed", "horizon")
+    assert ({k: payload["metadata"]["arguments"][k] for k in training}
+            == {k: committed["metadata"]["arguments"][k] for k in training})
+    assert payload["metadata"]["demos"] == committed["metadata"]["demos"] == 1100
+    (data,) = payload["metadata"]["data"].values()
+    assert data["perturbation"] == 0.0 and (data["first_seed"], data["last_seed"]) == (1_000_000, 1_001_099)
+
+
+def test_training_records_what_each_demo_file_was_generated_with():
+    from torch_proxpi.priors.flow_matching.train import demo_settings
+
+    part = {"seeds": torch.tensor([1_000_200, 1_000_100, 1_000_150]), "perturbation": 0.0, "correlation_s": 0.2}
+    assert demo_settings(part) == {"demos": 3, "first_seed": 1_000_100, "last_seed": 1_000_200,
+                                   "perturbation": 0.0, "correlation_s": 0.2}
