@@ -5,6 +5,8 @@
 #   python -m torch_proxpi +experiment=fr3_prior_radius
 task:
   ood: true
+prior:
+  allow_task_mismatch: true  # the checkpoints record the 0.08 m sphere among their task parameters; they never see it
 seeds: 10
 show_progress: false
 hydra:
