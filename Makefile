@@ -30,8 +30,9 @@ run: $(DEMO_STAMP)
 	$(BIN)/python -m torch_proxpi +experiment=headline
 	$(BIN)/python -m torch_proxpi.report outputs/headline
 
+# One worker per core, one test file per worker, so a file's module fixtures (compiled kernels, trained priors) build once.
 test: $(FULL_STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadfile
 
 test-unit: $(FULL_STAMP)
 	$(BIN)/python -m pytest -m "not integration"

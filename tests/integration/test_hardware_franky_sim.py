@@ -26,6 +26,8 @@ from torch_proxpi.tasks.fr3.task import PoseScene  # noqa: E402
 pytestmark = pytest.mark.integration
 
 SERVER_START_TIMEOUT = 60.0  # s
+MOTION_ROBOT_TIME = 3.0  # s of the robot's own clock: the server may run well behind real time
+MOTION_WALL_LIMIT = 60.0  # s
 SIM_STIFFNESS = [200.0] * 7  # Nm/rad, see the module docstring
 
 
@@ -57,11 +59,16 @@ def franky_sim_host():
 def test_a_short_joint_motion_through_franky_sim(franky_sim_host):
     backend = FrankyBackend(franky_sim_host, realtime_kernel=False, stiffness=SIM_STIFFNESS, damping=None)
     env = FR3Env(backend, scene=SCENE, control_dt=0.02, max_stale=0.5)
-    start = env.reset()[0, 1:8].double().numpy()
+    state = env.reset()
+    start_time, start = float(state[0, 0]), state[0, 1:8].double().numpy()
     target = start + np.array([0.25, 0.0, 0.0, 0.15, 0.0, 0.0, -0.2])
     goal = torch.tensor(target, dtype=torch.get_default_dtype())[None]
+    wall_limit = time.monotonic() + MOTION_WALL_LIMIT
     try:
-        for _ in range(150):  # 3 s of wall time
+        # Timed on the robot's clock: on a loaded machine the server's physics lags the wall clock.
+        while float(state[0, 0]) - start_time < MOTION_ROBOT_TIME:
+            assert time.monotonic() < wall_limit, f"franky-sim ran {float(state[0, 0]) - start_time:.2f} s of " \
+                                                  f"robot time in {MOTION_WALL_LIMIT} s of wall time"
             state = env.step(goal)
     finally:
         env.close()

@@ -60,3 +60,19 @@ def test_paper_report_indexes_every_part_with_its_times(tmp_path):
     assert "| ood_table | 16 | 60 s | 71 s | [ood_table/report.md](ood_table/report.md) |" in index
     assert "| budget_locomotion | 1 | cluster | not run | no results |" in index
     assert status == 1  # a part without results is reported as such
+
+
+def test_timing_separates_the_first_replans_warm_up_from_the_steady_replan(monkeypatch, tmp_path):
+    """Runs whose first replans cost 5 s extra: the steady replan and its growth per problem come out
+    exact, and the warm-up is counted once per run, not spread over its replans."""
+    warmup, fixed, per_problem = 5.0, 0.02, 0.01
+
+    def fake_run(task, part, run_dir, batch, steps, extra):
+        return warmup + steps * (fixed + per_problem * batch), 1.5, 64
+
+    monkeypatch.setattr(paper, "timed_run", fake_run)
+    timing = paper.time_platform("go2_rear", "ood_table_locomotion", tmp_path, 3, (1, 4), [])
+    assert timing.warmup == pytest.approx(warmup) and timing.startup == pytest.approx(1.5)
+    assert timing.fixed == pytest.approx(fixed) and timing.per_problem == pytest.approx(per_problem)
+    run = paper.Run("ood_table_locomotion", "go2_rear", seeds=10, K=64, steps=200)
+    assert paper.estimate([run], {"go2_rear": timing}) == pytest.approx(1.5 + warmup + 200 * (fixed + 10 * per_problem))
