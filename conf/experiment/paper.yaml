@@ -17,8 +17,8 @@ paper:
   plan_only: false
   part_overrides:            # part -> overrides for it alone, after the command's (+paper.part_overrides.<part>=[...])
     target_switch: []        # a short episode needs an earlier switch: ["++task.switch_time=0.03"]
-  timing_steps: 3            # replans per timing run of each platform
-  timing_batches: [1, 4]     # B of its two timing runs: t(B) = fixed + per-problem x B
+  timing_steps: 3            # replans per short timing run (one run of 3x as many gives the steady replan)
+  timing_batches: [1, 4]     # B of the short timing runs: t(B) = fixed + per-problem x B
 hydra:
   run:
     dir: outputs/paper

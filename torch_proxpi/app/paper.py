@@ -99,38 +99,49 @@ def launcher_jobs(part: str, seeds: int, extra: list[str]) -> Optional[int]:
 
 @dataclass
 class Timing:
-    """Seconds per replan of one platform, t(B, K) = fixed + per_problem * B * K / K0, from two short runs,
-    and the seconds a run spends around its episodes (start-up, building the plant and the prior, writing)."""
+    """Seconds per replan of one platform, t(B, K) = fixed + per_problem * B * K / K0, and the seconds a
+    run spends outside its steady replans: start-up (building the plant and the prior, writing) and
+    warm-up (its first replans: lazy initialisation, thread pools, caches)."""
 
     task: str
     K0: int
     fixed: float
     per_problem: float
     startup: float = 0.0
+    warmup: float = 0.0
 
     def replan_seconds(self, batch: int, samples: int) -> float:
         return self.fixed + self.per_problem * batch * samples / self.K0
 
 
+def timed_run(task: str, part: str, run_dir: Path, batch: int, steps: int,
+              extra: list[str]) -> tuple[float, float, int]:
+    """(seconds in the episodes, seconds around them, K) of one short real run through the app."""
+    command = [sys.executable, "-m", "torch_proxpi", f"task={task}", f"seeds={batch}", f"task.episode_steps={steps}",
+               "show_progress=false", "resume=false", f"hydra.run.dir={run_dir}", *timing_overrides(part), *extra]
+    start = time.perf_counter()
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+    record = read_results(run_dir / RESULTS_NAME)
+    return record["wall_s"], time.perf_counter() - start - record["wall_s"], int(record["K"])
+
+
 def time_platform(task: str, part: str, folder: Path, steps: int, batches: tuple[int, ...], extra: list[str]) -> Timing:
-    """A few replans of ``task`` at each B of ``batches`` (a real run each, through the app); a one-robot
-    platform (the FR3 switch) at B = 1 only."""
+    """Short real runs of ``task``: ``steps`` and 3 x ``steps`` replans at the smallest B of ``batches``
+    (their difference is the steady replan, the rest of the short run its warm-up), and ``steps`` at every
+    other B (the growth per problem). A one-robot platform (the FR3 switch) runs at B = 1 only."""
     batches = (1,) if part in ONE_ROBOT_PARTS else tuple(sorted(set(batches)))
-    per_replan, startup, K0 = [], [], None
-    for b in batches:
-        run_dir = folder / f"{task}_B{b}"
-        command = [sys.executable, "-m", "torch_proxpi", f"task={task}", f"seeds={b}", f"task.episode_steps={steps}",
-                   "show_progress=false", "resume=false", f"hydra.run.dir={run_dir}", *timing_overrides(part), *extra]
-        start = time.perf_counter()
-        subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
-        record = read_results(run_dir / RESULTS_NAME)
-        per_replan.append(record["wall_s"] / steps)
-        startup.append(time.perf_counter() - start - record["wall_s"])
-        K0 = int(record["K"])
+    first = batches[0]
+    short = {b: timed_run(task, part, folder / f"{task}_B{b}", b, steps, extra) for b in batches}
+    long_wall, _, K0 = timed_run(task, part, folder / f"{task}_B{first}_long", first, 3 * steps, extra)
+    steady = max(0.0, (long_wall - short[first][0]) / (2 * steps))
+    warmup = max(0.0, short[first][0] - steps * steady)
+    startup = min(around for _, around, _ in short.values())
     if len(batches) == 1:
-        return Timing(task, K0, 0.0, per_replan[0], min(startup))
-    slope = max(0.0, (per_replan[-1] - per_replan[0]) / (batches[-1] - batches[0]))
-    return Timing(task, K0, max(0.0, per_replan[0] - slope * batches[0]), slope, min(startup))
+        return Timing(task, K0, 0.0, steady, startup, warmup)
+    last = batches[-1]
+    steady_last = max(0.0, (short[last][0] - warmup) / steps)
+    slope = max(0.0, (steady_last - steady) / (last - first))
+    return Timing(task, K0, max(0.0, steady - slope * first), slope, startup, warmup)
 
 
 def timing_overrides(part: str) -> list[str]:
@@ -141,8 +152,10 @@ def timing_overrides(part: str) -> list[str]:
 
 
 def estimate(runs: list[Run], timings: dict[str, Timing]) -> float:
-    """CPU seconds of ``runs`` here: each run's start-up plus its replans (the plant's steps ride along)."""
-    return sum(timings[r.task].startup + r.steps * timings[r.task].replan_seconds(r.seeds, r.K) for r in runs)
+    """CPU seconds of ``runs`` here: each run's start-up and warm-up plus its replans (the plant's steps ride
+    along)."""
+    return sum(timings[r.task].startup + timings[r.task].warmup + r.steps * timings[r.task].replan_seconds(r.seeds, r.K)
+               for r in runs)
 
 
 def print_plan(plan: dict[str, list[Run]], timings: dict[str, Timing], jobs: dict[str, Optional[int]]) -> dict:
@@ -161,10 +174,11 @@ def print_plan(plan: dict[str, list[Run]], timings: dict[str, Timing], jobs: dic
         print(f"{part:<26}{len(runs):>6}{episodes:>9}{replans:>9}{cpu / 60:>9.1f}"
               f"{(wall or float('nan')) / 60:>9.1f}  {f'{n} jobs here' if n else 'cluster'}")
     print(f"{'total':<26}{total_runs:>6}{'':>9}{'':>9}{'':>9}{total_wall / 60:>9.1f}")
-    print("estimate: measured here per platform, a run's start-up + replan time at K0 (fixed + per problem), "
-          "scaled by B x K / K0, times each run's replans; cluster parts: CPU time only")
+    print("estimate: measured here per platform, a run's start-up + warm-up + steady replan time at K0 (fixed + "
+          "per problem), scaled by B x K / K0, times each run's replans; cluster parts: CPU time only")
     for t in timings.values():
-        print(f"  {t.task:<14} start-up {t.startup:5.1f} s, replan {1e3 * t.fixed:7.1f} ms + "
+        print(f"  {t.task:<14} start-up {t.startup:5.1f} s, warm-up {t.warmup:5.1f} s, "
+              f"replan {1e3 * t.fixed:7.1f} ms + "
               f"{1e3 * t.per_problem:7.1f} ms per problem at K={t.K0}")
     return {"parts": rows, "runs": total_runs, "estimated_wall_s": total_wall,
             "timings": {t.task: vars(t) for t in timings.values()}}
@@ -203,7 +217,8 @@ def run_paper(cfg: DictConfig) -> dict:
         for r in runs:
             platform_part.setdefault(r.task, part)
     print(f"[paper] {sum(map(len, plan.values()))} runs in {len(parts)} parts; timing "
-          f"{len(platform_part)} platforms ({cfg.paper.timing_steps} replans at B={list(cfg.paper.timing_batches)})",
+          f"{len(platform_part)} platforms ({cfg.paper.timing_steps} replans at B={list(cfg.paper.timing_batches)}, "
+          f"{3 * cfg.paper.timing_steps} at B={min(cfg.paper.timing_batches)})",
           flush=True)
     start = time.perf_counter()
     timings = {task: time_platform(task, part, root / "timing", cfg.paper.timing_steps, tuple(cfg.paper.timing_batches),
