@@ -68,8 +68,55 @@ def _chain(dtype: torch.dtype, device: str) -> pk.SerialChain:
 
 def end_effector_pose(chain: pk.SerialChain, q: Tensor) -> tuple[Tensor, Tensor]:
     """q [..., 7] -> (position [..., 3], rotation matrix [..., 3, 3]) of the end-effector site."""
-    matrix = chain.forward_kinematics(q.reshape(-1, q.shape[-1])).get_matrix()
+    matrix = _serial_product(chain)(q.reshape(-1, q.shape[-1]))
     return matrix[:, :3, 3].reshape(*q.shape[:-1], 3), matrix[:, :3, :3].reshape(*q.shape[:-1], 3, 3)
+
+
+class SerialProduct:
+    """A serial chain's end-frame transform as one product A_0 R_0(q_0) A_1 ... R_6(q_6) A_7 [B, 4, 4].
+
+    The fixed transforms A_k between consecutive joint frames come from pytorch-kinematics' own forward
+    kinematics at q = 0, and R_k rotates about joint k's axis in its frame. pk's general tree traversal
+    costs about 450 tensor ops per call; this costs about 20, which at one problem per replan is most of
+    the FR3 flow prior's time outside MuJoCo.
+    """
+
+    def __init__(self, chain: pk.SerialChain):
+        frames = [chain.find_frame(name) for name in chain.get_frame_names(exclude_fixed=False)]
+        joints = [f for f in frames if f.joint.joint_type != "fixed"]
+        if any(f.joint.joint_type != "revolute" for f in joints):
+            raise ValueError(f"SerialProduct: expected revolute joints only, got "
+                             f"{[f.joint.joint_type for f in joints]}")
+        zero = torch.zeros(1, chain.n_joints, dtype=chain.dtype, device=chain.device)
+        at_zero = chain.forward_kinematics(zero, end_only=False)
+        poses = [at_zero[f.name].get_matrix()[0] for f in joints] + [at_zero[frames[-1].name].get_matrix()[0]]
+        eye = torch.eye(4, dtype=chain.dtype, device=chain.device)
+        before = [eye] + poses[:-1]
+        # A_k = T_{k-1}(0)^-1 T_k(0): world -> joint 1, joint k -> joint k + 1, joint 7 -> end frame
+        self.fixed = torch.stack([torch.linalg.solve(b, p) for b, p in zip(before, poses)])  # [8, 4, 4]
+        axes = torch.stack([f.joint.axis.to(chain.dtype) for f in joints])  # [7, 3], unit
+        # Rodrigues: R = I + sin(q) K + (1 - cos(q)) K^2 with K the axis' cross-product matrix
+        zeros = torch.zeros_like(axes[:, 0])
+        x, y, z = axes.unbind(-1)
+        K = torch.stack((zeros, -z, y, z, zeros, -x, -y, x, zeros), dim=-1).view(-1, 3, 3)
+        self.cross, self.cross_squared = K, K @ K
+
+    def __call__(self, q: Tensor) -> Tensor:
+        sin, cos = torch.sin(q)[..., None, None], torch.cos(q)[..., None, None]
+        rotation = torch.eye(3, dtype=q.dtype, device=q.device) + sin * self.cross + (1 - cos) * self.cross_squared
+        joint = torch.zeros(*q.shape, 4, 4, dtype=q.dtype, device=q.device)
+        joint[..., :3, :3] = rotation
+        joint[..., 3, 3] = 1.0
+        local = self.fixed[:-1] @ joint  # [B, 7, 4, 4]: A_k R_k(q_k)
+        transform = local[:, 0]
+        for k in range(1, local.shape[1]):
+            transform = transform @ local[:, k]
+        return transform @ self.fixed[-1]
+
+
+@lru_cache(maxsize=None)
+def _serial_product(chain: pk.SerialChain) -> SerialProduct:
+    return SerialProduct(chain)
 
 
 def rotation_matrix(quat: Tensor) -> Tensor:

@@ -54,6 +54,14 @@ def test_end_effector_pose_is_batched_and_differentiable(chain):
     assert q.grad is not None and q.grad.abs().sum() > 0
 
 
+def test_the_serial_product_is_pytorch_kinematics_forward_kinematics(chain):
+    q = torch.rand(64, 7, dtype=torch.float64, generator=torch.Generator().manual_seed(0)) * 4 - 2
+    expected = chain.forward_kinematics(q).get_matrix()
+    position, rotation = end_effector_pose(chain, q)
+    assert torch.allclose(position, expected[:, :3, 3], atol=1e-12)
+    assert torch.allclose(rotation, expected[:, :3, :3], atol=1e-12)
+
+
 def test_quaternion_is_mujocos_convention(robot, chain):
     model, data = robot
     data.qpos[:] = [0.3, -0.2, 0.5, -1.8, 0.4, 1.9, -0.6]
