@@ -47,8 +47,30 @@ class VelocityField(nn.Module):
         self.net = nn.Sequential(*blocks, nn.Linear(hidden, plan_dim))
 
     def forward(self, x: Tensor, s: Tensor, condition: Tensor) -> Tensor:
-        angle = s[..., None] * self.frequencies.to(x.dtype)
-        return self.net(torch.cat((x, condition, torch.sin(angle), torch.cos(angle)), dim=-1))
+        return self.net(torch.cat((x, condition, *self.time_features(s.to(x.dtype))), dim=-1))
+
+    def time_features(self, s: Tensor) -> tuple[Tensor, Tensor]:
+        angle = s[..., None] * self.frequencies.to(s.dtype)
+        return torch.sin(angle), torch.cos(angle)
+
+    def euler(self, x: Tensor, condition: Tensor, steps: int) -> Tensor:
+        """x after ``steps`` Euler steps of dx/ds = v(x, s, condition) from s = 0 to 1.
+
+        The same as stepping with :meth:`forward`, but the first layer's condition and time terms,
+        the same at every step, are computed once: at one problem per replan the op count is the time.
+        """
+        first, rest = self.net[0], self.net[1:]
+        plan_dim, condition_dim = x.shape[-1], condition.shape[-1]
+        plan_weight = first.weight[:, :plan_dim]
+        condition_weight = first.weight[:, plan_dim:plan_dim + condition_dim]
+        time_weight = first.weight[:, plan_dim + condition_dim:]
+        ds = 1.0 / steps
+        s = torch.arange(steps, dtype=x.dtype, device=x.device) * ds
+        time_terms = torch.cat(self.time_features(s), dim=-1) @ time_weight.T  # [steps, hidden]
+        constant = condition @ condition_weight.T + first.bias  # [B, hidden]
+        for k in range(steps):
+            x = x + ds * rest(x @ plan_weight.T + constant + time_terms[k])
+        return x
 
 
 class PlanFlow(nn.Module):
@@ -88,9 +110,5 @@ class PlanFlow(nn.Module):
     def sample(self, condition: Tensor, q: Tensor, noise: Tensor) -> Tensor:
         """Plans [B, T, nu] from raw condition [B, 29], current q [B, nu] and noise [B, T * nu] (Euler steps)."""
         c = (condition - self.condition_mean) / self.condition_std
-        x = noise
-        ds = 1.0 / self.euler_steps
-        for k in range(self.euler_steps):
-            s = torch.full(x.shape[:1], k * ds, dtype=x.dtype, device=x.device)
-            x = x + ds * self.field(x, s, c)
+        x = self.field.euler(noise, c, self.euler_steps)
         return q[:, None] + x.view(-1, self.horizon, self.action_dim) * self.offset_std

@@ -44,6 +44,18 @@ def test_plans_are_batched_and_differentiable_to_parameters_and_inputs():
     assert all(p.grad is not None for p in flow.parameters())
 
 
+def test_sampling_is_euler_stepping_the_velocity_field():
+    flow = PlanFlow(T, hidden=32, layers=2).double()
+    q, dq, goal_position, goal_quat = (x.double() for x in _inputs(3))
+    condition, noise = plan_condition(q, dq, goal_position, goal_quat), torch.randn(3, T * 7, dtype=torch.float64)
+    c = (condition - flow.condition_mean) / flow.condition_std
+    x, ds = noise, 1.0 / flow.euler_steps
+    for k in range(flow.euler_steps):
+        x = x + ds * flow.field(x, torch.full((3,), k * ds, dtype=torch.float64), c)
+    expected = q[:, None] + x.view(3, T, 7) * flow.offset_std
+    assert torch.allclose(flow.sample(condition, q, noise), expected, atol=1e-12)
+
+
 def _toy_demos(n: int = 16, steps: int = 30):
     """Straight joint-space moves towards a goal posture that depends on the commanded position."""
     q0 = torch.as_tensor(HOME, dtype=torch.float32) + 0.3 * torch.randn(n, 7)
