@@ -57,5 +57,8 @@ task:
     K: 128
     T: 40
     sigma: 0.10
-    lam: {default: 10.0, proxpi: 2.0}
-    alpha: 5.0
+    # Frozen on seeds 0-2 with this cost (issue 15): ProxPI at lambda 10 scored 0.602 / 0.632 / 0.601 at
+    # alpha 0.1 / 0.3 / 1 (one fall of three each, on different seeds; vanilla 0.780 there). Table I's
+    # alpha 5 with lambda 2 held ProxPI half-risen until it knelt (0.208 on 1000-1002, ESS/K 1/K).
+    lam: 10.0
+    alpha: 0.3

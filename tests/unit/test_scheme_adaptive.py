@@ -169,8 +169,9 @@ def test_the_config_registers_it_with_the_task_alpha_and_the_run_temperature_as_
 
 
 def test_on_go2_it_takes_proxpis_temperature_not_vanillas():
-    """go2_rear's lam is {default: 10, proxpi: 2}: the adaptive ProxPI is a ProxPI, so 2."""
+    """With a per-scheme lam {default: 10, proxpi: 2} (Table I's form), the adaptive ProxPI is a ProxPI, so 2."""
     with initialize_config_module("torch_proxpi.conf", version_base="1.3"):
-        cfg = compose("config", overrides=["task=go2_rear", "scheme=proxpi_adaptive"])
+        cfg = compose("config", overrides=["task=go2_rear", "scheme=proxpi_adaptive",
+                                           "controller.lam={default: 10.0, proxpi: 2.0}"])
     settings = ControllerSettings.resolve(cfg, instantiate(cfg.task, _convert_="all"), "proxpi_adaptive")
     assert settings.lam == 2.0 and build_scheme(cfg.scheme, settings).tolerance == 2.0
