@@ -1,6 +1,7 @@
 # @package _global_
-# The Go2 rear-up's temperature lambda for vanilla and ProxPI (alpha=5, Table I), OOD: Table I gives
-# vanilla 10 and ProxPI 2, each scheme's own best (issue 9: show ProxPI against vanilla across lambda).
+# The Go2 rear-up's temperature lambda for vanilla and ProxPI (at the task's alpha), OOD: the paper's
+# Table I gives vanilla 10 and ProxPI 2, each scheme's own best; the task uses 10 for both (issue 15: at
+# lambda 2 ProxPI's weights sat on one sample, ESS/K 1/K). Issue 9: ProxPI against vanilla across lambda.
 #   python -m torch_proxpi +experiment=lambda_sweep_locomotion
 #   python -m torch_proxpi.report outputs/lambda_sweep_locomotion
 # Local runs go through parallel processes (joblib); a killed sweep started again skips finished runs.
