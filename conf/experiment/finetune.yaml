@@ -23,12 +23,19 @@ finetune:
   loss: task_cost
   iterations: 4          # each: the tuning seeds' OOD episodes as one batch, one Adam step per replan
   eval_every: 2          # held-out evaluation (prior alone, the run's scheme with it) every this many iterations
+  fresh_placements: false  # true: iteration i plays seeds shifted by (i - 1) x seeds (new obstacle placements,
+                           # all below the held-out confirm_seed: checked)
   rehearsal: 0.0         # weight of the ID episodes' loss run beside the OOD ones (0: none)
   learning_rate: 1.0e-3
   max_grad_norm: null
   compare: [warmstart]   # scored with the prior beside the run's scheme, before and after
   confirm_seed: 1000     # held-out seeds: confirm_seed .. confirm_seed + confirm_seeds - 1
   confirm_seeds: null    # null: as many as the tuning seeds
+  new_target:            # task=fr3_switch (one robot per run): tuned and scored alone on a batch of simulated FR3s
+    episode_steps: 250   #   commanded the switched target from the start (ID: the training target), this long;
+    compare_seeds: 8     #   then on this many held-out seeds through task=fr3_switch itself (the switch
+    K_tuned: 8           #   mid-episode): the run's scheme with the tuned prior at K_tuned samples
+    K_original: 32       #   against it with the original prior at K_original (Table I)
 hydra:
   run:
     dir: outputs/finetune/${hydra:runtime.choices.task}

@@ -77,3 +77,10 @@ def test_tuning_episodes_start_from_the_tasks_initial_nominal(monkeypatch):
     assert len(started) == 1 and started[0] is not None
     assert torch.allclose(started[0], task.initial_nominal(start, cfg.controller.T).to(started[0].dtype))
     assert started[0].abs().sum() > 0
+
+
+def test_a_resumed_run_may_change_only_the_iterations_and_the_evaluation_interval():
+    stored = {"seeds": 50, "finetune": {"iterations": 4, "eval_every": 2, "learning_rate": 1e-3}}
+    extended = {"seeds": 50, "finetune": {"iterations": 12, "eval_every": 3, "learning_rate": 1e-3}}
+    assert app_finetune.resumable_config(stored) == app_finetune.resumable_config(extended)
+    assert app_finetune.resumable_config(stored)["finetune"] == {"learning_rate": 1e-3}

@@ -13,6 +13,7 @@ from torch_proxpi import MPPI, schemes
 from torch_proxpi.contract.task import Scene
 from torch_proxpi.finetune import (FineTuneLoop, LoopSettings, NominalDistillation, NominalTaskCost, World,
                                    read_curve)
+from torch_proxpi.finetune.loop import config_differences
 
 T, K, DT = 5, 32, 0.2
 GOALS = {False: (1.0, 0.0), True: (0.0, 1.0)}  # ood -> goal
@@ -109,13 +110,15 @@ def evaluate(prior):
     return {**prior_alone_cost(prior, False), **prior_alone_cost(prior, True)}
 
 
-def make_loop(directory=None, iterations=6, rehearsal=0.0, loss=None):
+def make_loop(directory=None, iterations=6, rehearsal=0.0, loss=None, config=None, worlds=world,
+              fresh_placements=False):
     torch.manual_seed(0)
     prior = LinearPrior()
     optimizer = torch.optim.Adam(prior.parameters(), lr=0.05)
-    settings = LoopSettings(iterations=iterations, seeds=(0, 1, 2, 3), steps=6, rehearsal=rehearsal, eval_every=2)
-    return FineTuneLoop(PointTask(), prior, loss or NominalDistillation(), optimizer, world, settings, evaluate,
-                        directory, provenance={"test": "point"}), prior
+    settings = LoopSettings(iterations=iterations, seeds=(0, 1, 2, 3), steps=6, rehearsal=rehearsal, eval_every=2,
+                            fresh_placements=fresh_placements)
+    return FineTuneLoop(PointTask(), prior, loss or NominalDistillation(), optimizer, worlds, settings, evaluate,
+                        directory, provenance={"test": "point"}, config=config), prior
 
 
 @pytest.mark.parametrize("loss", [NominalDistillation(), NominalTaskCost(PointTask())], ids=["distill", "task_cost"])
@@ -164,3 +167,42 @@ def test_bad_settings_are_named():
                        ({"eval_every": 0}, "eval_every"), ({"seeds": ()}, "seed")):
         with pytest.raises(ValueError, match=match):
             LoopSettings(**{"iterations": 1, "seeds": (0,), "steps": 1, **bad})
+
+
+def test_resume_refuses_a_checkpoint_written_under_other_settings_and_names_the_keys(tmp_path):
+    settings = {"finetune": {"loss": "distill_nominal", "learning_rate": 1e-3}, "seeds": 4}
+    make_loop(tmp_path, iterations=1, config=settings)[0].run()
+    changed = {"finetune": {"loss": "distill_nominal", "learning_rate": 3e-4}, "seeds": 4}
+    loop, prior = make_loop(tmp_path, iterations=2, config=changed)
+    before = {name: value.clone() for name, value in prior.state_dict().items()}
+    with pytest.raises(ValueError, match=r"finetune\.learning_rate: 0\.001 -> 0\.0003"):
+        loop.run()
+    assert all(torch.equal(before[name], value) for name, value in prior.state_dict().items())  # nothing loaded
+    same, _ = make_loop(tmp_path, iterations=2, config=settings)
+    assert same.resume() and same.iteration == 1
+
+
+def test_config_differences_name_every_changed_added_and_removed_key():
+    stored = {"a": 1, "b": {"c": 2, "d": 3}, "gone": True}
+    current = {"a": 1, "b": {"c": 5, "d": 3}, "new": "x"}
+    assert config_differences(stored, current) == ["b.c: 2 -> 5", "gone: True -> '<absent>'",
+                                                   "new: '<absent>' -> 'x'"]
+    assert config_differences(stored, stored) == []
+
+
+def test_fresh_placements_play_a_new_block_of_seeds_each_iteration():
+    settings = LoopSettings(iterations=3, seeds=(0, 1, 2, 3), steps=1, fresh_placements=True)
+    assert [settings.placements(i) for i in (1, 2, 3)] == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9, 10, 11]]
+    assert settings.all_placements() == set(range(12))
+    fixed = LoopSettings(iterations=3, seeds=(0, 1, 2, 3), steps=1)
+    assert fixed.placements(3) == [0, 1, 2, 3] and fixed.all_placements() == {0, 1, 2, 3}
+
+
+def test_the_loop_builds_each_iterations_worlds_from_its_placements():
+    played = []
+
+    def recording(seeds, ood):
+        played.append((tuple(seeds), ood))
+        return world(seeds, ood)
+    make_loop(iterations=2, rehearsal=0.5, worlds=recording, fresh_placements=True)[0].run()
+    assert played == [((0, 1, 2, 3), True), ((0, 1, 2, 3), False), ((4, 5, 6, 7), True), ((4, 5, 6, 7), False)]

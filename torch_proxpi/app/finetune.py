@@ -12,6 +12,7 @@ The run's folder keeps the checkpoint; an interrupted run resumes from it.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import time
 from importlib import resources
@@ -41,6 +42,18 @@ from torch_proxpi.priors.prior_only import run_prior_only
 from torch_proxpi.schemes import SCHEMES, Scheme
 
 SPLITS = (("id", False), ("ood", True))
+#: tasks whose plant runs one episode at a time (a robot), tuned and scored alone on a batched variant instead
+BATCHED_VARIANTS = {"fr3_switch": "torch_proxpi.tasks.fr3.new_target.FR3NewTargetTask"}
+
+
+def batched_task(cfg: DictConfig, task: Task) -> Task:
+    """The task fine-tuning runs its batches of episodes on: the task itself, or its batched variant
+    (fr3_switch: simulated FR3s commanded the switched target from the start, finetune.new_target.episode_steps)."""
+    if task.name not in BATCHED_VARIANTS:
+        return task
+    settings = {k: v for k, v in OmegaConf.to_container(cfg.task, resolve=True).items() if not k.startswith("_")}
+    settings.update(episode_steps=cfg.finetune.new_target.episode_steps)
+    return instantiate({"_target_": BATCHED_VARIANTS[task.name], "_convert_": "all", **settings})
 
 
 def prior_alone_view(prior: Prior) -> Prior:
@@ -153,12 +166,51 @@ def headline_keys(before: dict, after: dict) -> dict:
             for when, scores in (("before", before), ("after", after)) for split, _ in SPLITS}
 
 
+#: what a resumed run may change: train further, evaluate more or less often
+EXTENDABLE = ("iterations", "eval_every")
+
+
+def resumable_config(config: dict) -> dict:
+    """The run's config a checkpoint must match to be resumed: all of it but finetune's EXTENDABLE keys."""
+    finetune = {k: v for k, v in config.get("finetune", {}).items() if k not in EXTENDABLE}
+    return {**config, "finetune": finetune}
+
+
+def switch_comparison(cfg: DictConfig, task: Task, settings: ControllerSettings, scheme: Scheme, tuned: Prior,
+                      original: Prior, seeds: list[int], device: torch.device) -> dict:
+    """Through the task itself (fr3_switch: FR3Env, one robot per seed, the switch mid-episode): the run's
+    scheme with the tuned prior at finetune.new_target.K_tuned samples against it with the original prior at
+    K_original (Table I's K). {"tuned_K<k>" | "original_K<k>": summary, "wall_s": seconds}."""
+    new = cfg.finetune.new_target
+    dtype, start, scores = torch.get_default_dtype(), time.perf_counter(), {}
+    for label, prior, samples in (("tuned", tuned, new.K_tuned), ("original", original, new.K_original)):
+        run_settings = dataclasses.replace(settings, K=int(samples))
+        progress, collided = [], []
+        for seed in seeds:
+            env = task.make_env([seed], ood=True)
+            model = task.make_planning_model(env, settings.backend, threads=cfg.threads)
+            try:
+                cost = TaskCost(task, model, env.scene.to(device, dtype))
+                controller = make_mppi(run_settings, task, cost, scheme).to(device)
+                log = run_episodes(env, task, controller, prior.to(device), cost, [seed], task.episode_steps, None,
+                                   name=f"{task.name} {label} K={samples} seed {seed}",
+                                   show_progress=cfg.show_progress)
+            finally:
+                model.close()
+                env.close()
+            progress.append(float(log.progress[0]))
+            collided.append(bool(log.collided[0]))
+        scores[f"{label}_K{samples}"] = summary(np.array(progress), np.array(collided))
+    return {**scores, "seeds": [seeds[0], seeds[-1]], "wall_s": time.perf_counter() - start}
+
+
 def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     ft = cfg.finetune
     device = resolve_device(cfg.device)
     choices = HydraConfig.get().runtime.choices
     scheme_name = choices.scheme
     task: Task = instantiate(cfg.task, _convert_="all")
+    episodes_task = batched_task(cfg, task)
     if cfg.prior.get("rho") is not None:
         raise ValueError("finetune tunes the learned prior itself: prior.rho (the interpolation of eq. 28) must be null")
     if cfg.prior.get("requery_every", 1) != 1:
@@ -166,23 +218,31 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
                          f"{cfg.prior.requery_every} must be 1")
     settings = ControllerSettings.resolve(cfg, task, scheme_name)
     prior = instantiate(learned_prior_config(cfg.prior), task=task, horizon=settings.T).to(device)
+    original = copy.deepcopy(prior) if episodes_task is not task else None
     tune_seeds = list(range(cfg.seed, cfg.seed + cfg.seeds))
     confirm_seeds = list(range(ft.confirm_seed, ft.confirm_seed + (ft.confirm_seeds or cfg.seeds)))
     if set(tune_seeds) & set(confirm_seeds):
         raise ValueError(f"finetune.confirm_seed={ft.confirm_seed}: the confirmation seeds overlap the tuning "
                          f"seeds {cfg.seed}..{cfg.seed + cfg.seeds - 1}")
     compared = compared_schemes(cfg, settings, ft.compare)
-    evaluate = Evaluation(cfg, task, settings, compared, {"tune": tune_seeds, "confirm": confirm_seeds}, device)
-    loop_settings = LoopSettings(iterations=ft.iterations, seeds=tuple(tune_seeds), steps=task.episode_steps,
-                                 rehearsal=ft.rehearsal, eval_every=ft.eval_every, max_grad_norm=ft.max_grad_norm)
+    evaluate = Evaluation(cfg, episodes_task, settings, compared, {"tune": tune_seeds, "confirm": confirm_seeds},
+                          device)
+    loop_settings = LoopSettings(iterations=ft.iterations, seeds=tuple(tune_seeds), steps=episodes_task.episode_steps,
+                                 rehearsal=ft.rehearsal, eval_every=ft.eval_every, max_grad_norm=ft.max_grad_norm,
+                                 fresh_placements=ft.fresh_placements)
+    played = loop_settings.all_placements()
+    if played & set(confirm_seeds):
+        raise ValueError(f"finetune.fresh_placements: {ft.iterations} iterations of {len(tune_seeds)} new seeds play "
+                         f"seeds {min(played)}..{max(played)}, into the held-out seeds {confirm_seeds[0]}.."
+                         f"{confirm_seeds[-1]}: fewer iterations or seeds, or a later finetune.confirm_seed")
     optimizer = torch.optim.Adam(trainable_parameters(prior), lr=ft.learning_rate)
     provenance = {**run_identity(cfg), "files_sha256": file_hashes([*task.source_files, *prior.source_files]),
                   "git": git_commit(PACKAGE_DIR)}
-    curve_evaluation = Evaluation(cfg, task, settings, {scheme_name: compared[scheme_name]},
+    curve_evaluation = Evaluation(cfg, episodes_task, settings, {scheme_name: compared[scheme_name]},
                                   {"confirm": confirm_seeds}, device)
-    loop = FineTuneLoop(task, prior, make_loss(ft.loss, task), optimizer,
-                        world_factory(cfg, task, settings, compared[scheme_name], device), loop_settings,
-                        curve_scores(curve_evaluation), output_dir, provenance)
+    loop = FineTuneLoop(episodes_task, prior, make_loss(ft.loss, episodes_task), optimizer,
+                        world_factory(cfg, episodes_task, settings, compared[scheme_name], device), loop_settings,
+                        curve_scores(curve_evaluation), output_dir, provenance, resumable_config(provenance["config"]))
 
     start = time.perf_counter()
     before = evaluate(prior) if not loop.resume() else read_results_before(output_dir)
@@ -191,18 +251,28 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     curve = loop.run()
     tune_wall = time.perf_counter() - tick
     after = evaluate(prior)
+    comparison = None
+    if original is not None:  # a task run one robot at a time: its controllers compared through the task itself
+        comparison = switch_comparison(cfg, task, settings, compared[scheme_name], prior, original,
+                                       confirm_seeds[:ft.new_target.compare_seeds], device)
     wall = time.perf_counter() - start
 
     result = after["confirm"][scheme_name]["ood"]
     finetune = {
         "loss": ft.loss, "through_controller": ft.loss in THROUGH_CONTROLLER, "scheme": scheme_name,
         "compare": list(ft.compare), "iterations": ft.iterations, "eval_every": ft.eval_every,
-        "rehearsal": ft.rehearsal, "learning_rate": ft.learning_rate, "max_grad_norm": ft.max_grad_norm,
+        "rehearsal": ft.rehearsal, "fresh_placements": ft.fresh_placements,
+        "tuning_placements": [min(played), max(played)], "learning_rate": ft.learning_rate, "max_grad_norm": ft.max_grad_norm,
         "tune_seeds": [tune_seeds[0], tune_seeds[-1]], "confirm_seeds": [confirm_seeds[0], confirm_seeds[-1]],
         **headline_keys(before["confirm"], after["confirm"]),  # held-out seeds: the headline
         "tune": headline_keys(before["tune"], after["tune"]),
         "before": before, "after": after, "curve": curve, "curve_file": CURVE, "tune_wall_s": tune_wall,
     }
+    if comparison is not None:  # fr3_switch: the prior alone against the switched target, from the start
+        finetune.update(prior_alone_new_target_before=finetune["prior_alone_ood_before"],
+                        prior_alone_new_target_after=finetune["prior_alone_ood_after"],
+                        tuning_task=episodes_task.name, new_target_steps=episodes_task.episode_steps,
+                        switch_comparison=comparison)
     record = {
         "task": choices.task, "ood": True, "scheme": scheme_name, "prior": f"{choices.prior}+finetune:{ft.loss}",
         "seeds": len(confirm_seeds), "seed": ft.confirm_seed, "K": settings.K, "T": settings.T,

@@ -51,6 +51,7 @@ class LoopSettings:
     iterations: int
     seeds: tuple[int, ...]  # tuning seeds, all run as one batch per iteration
     steps: int  # control steps per episode
+    fresh_placements: bool = False  # iteration i plays the seeds shifted by (i - 1) x their span: new problems
     rehearsal: float = 0.0  # weight of the ID episodes' loss; 0: no ID episodes
     eval_every: int = 1  # evaluate after every this many iterations (and after the last, and before the first)
     max_grad_norm: Optional[float] = None
@@ -70,6 +71,19 @@ class LoopSettings:
             raise ValueError(f"finetune eval_every must be >= 1, got {self.eval_every}")
         if self.max_grad_norm is not None and not self.max_grad_norm > 0:
             raise ValueError(f"max_grad_norm must be > 0 or None, got {self.max_grad_norm}")
+
+    def placements(self, iteration: int) -> list[int]:
+        """The seeds whose problems (start, goal, obstacle) iteration ``iteration`` (1, 2, ...) plays: the tuning
+        seeds every time, or with fresh_placements the next block of as many seeds (a detour that generalises
+        needs many obstacle placements, not the same few seen again)."""
+        if not self.fresh_placements:
+            return list(self.seeds)
+        span = max(self.seeds) - min(self.seeds) + 1
+        return [seed + (iteration - 1) * span for seed in self.seeds]
+
+    def all_placements(self) -> set[int]:
+        """Every seed some iteration plays (to check it stays clear of held-out seeds)."""
+        return {seed for i in range(1, self.iterations + 1) for seed in self.placements(i)}
 
 
 class _Episodes:
@@ -97,15 +111,19 @@ class FineTuneLoop:
 
     directory: where the checkpoint and the learning curve go (None: nowhere, no resume).
     provenance: stored in the checkpoint as is (what was tuned, from which files, with which settings).
+    config: the settings a checkpoint must have been written under to be resumed (a nested dict of plain
+        values; resume refuses one that differs, naming the keys). Leave out what may change between the
+        two runs, such as the number of iterations (a resumed run may train further).
     """
 
     def __init__(self, task: Task, prior: Prior, loss: Loss, optimizer: torch.optim.Optimizer, worlds: WorldFactory,
                  settings: LoopSettings, evaluate: Optional[Evaluate] = None, directory: Optional[Path] = None,
-                 provenance: Optional[dict] = None):
+                 provenance: Optional[dict] = None, config: Optional[dict] = None):
         self.task, self.prior, self.loss, self.optimizer = task, prior, loss, optimizer
         self.worlds, self.settings, self.evaluate = worlds, settings, evaluate
         self.directory = Path(directory) if directory is not None else None
         self.provenance = provenance or {}
+        self.config = config or {}
         self.parameters = trainable_parameters(prior)
         self.curve: list[dict] = []
         self.iteration = 0
@@ -125,7 +143,8 @@ class FineTuneLoop:
     def train_iteration(self, iteration: int) -> dict:
         """One batch of OOD episodes (and ID ones with rehearsal), one optimizer step per replan."""
         s = self.settings
-        seeds = [seed + iteration * s.noise_stride for seed in s.seeds]
+        placements = s.placements(iteration)
+        seeds = [seed + iteration * s.noise_stride for seed in placements]
         mix = [(True, 1.0 - s.rehearsal)] + ([(False, s.rehearsal)] if s.rehearsal > 0 else [])
         start, worlds = time.perf_counter(), []
         losses: dict[bool, list[float]] = {ood: [] for ood, _ in mix}
@@ -133,7 +152,7 @@ class FineTuneLoop:
         try:
             batches = []
             for ood, weight in mix:
-                worlds.append(self.worlds(list(s.seeds), ood))
+                worlds.append(self.worlds(placements, ood))
                 batches.append((_Episodes(worlds[-1], self.task, self.prior, seeds), ood, weight))
             for _ in range(s.steps):
                 total, actions = 0.0, []
@@ -175,6 +194,11 @@ class FineTuneLoop:
         if self.directory is None or not (self.directory / CHECKPOINT).is_file():
             return False
         checkpoint = torch.load(self.directory / CHECKPOINT, map_location="cpu", weights_only=False)
+        differences = config_differences(checkpoint.get("config", {}), self.config)
+        if differences:
+            raise ValueError(f"{self.directory / CHECKPOINT} was written by a run with other settings: "
+                             f"{', '.join(differences)}; rerun with the checkpoint's settings, or delete it to "
+                             f"start over")
         self.prior.load_state_dict(checkpoint["prior"])
         self.optimizer.load_state_dict(checkpoint["optimizer"])
         self.iteration, self.curve = checkpoint["iteration"], checkpoint["curve"]
@@ -185,11 +209,25 @@ class FineTuneLoop:
             return
         self.directory.mkdir(parents=True, exist_ok=True)
         checkpoint = {"prior": self.prior.state_dict(), "optimizer": self.optimizer.state_dict(),
-                      "iteration": self.iteration, "curve": self.curve, "provenance": self.provenance}
+                      "iteration": self.iteration, "curve": self.curve, "provenance": self.provenance,
+                      "config": self.config}
         partial = self.directory / (CHECKPOINT + ".partial")
         torch.save(checkpoint, partial)
         partial.replace(self.directory / CHECKPOINT)  # a run killed mid-write keeps the previous checkpoint
         write_curve(self.curve, self.directory / CURVE)
+
+
+def config_differences(stored: dict, current: dict, prefix: str = "") -> list[str]:
+    """The dotted keys whose values differ between two nested configs, each as 'key: stored -> current'
+    (a key only one of them has reads as <absent> in the other)."""
+    differences = []
+    for key in sorted(set(stored) | set(current), key=str):
+        a, b = stored.get(key, "<absent>"), current.get(key, "<absent>")
+        if isinstance(a, dict) and isinstance(b, dict):
+            differences += config_differences(a, b, f"{prefix}{key}.")
+        elif a != b:
+            differences.append(f"{prefix}{key}: {a!r} -> {b!r}")
+    return differences
 
 
 def write_curve(rows: list[dict], path: Path) -> None:
