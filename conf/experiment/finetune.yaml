@@ -25,6 +25,8 @@ finetune:
   eval_every: 2          # held-out evaluation (prior alone, the run's scheme with it) every this many iterations
   fresh_placements: false  # true: iteration i plays seeds shifted by (i - 1) x seeds (new obstacle placements,
                            # all below the held-out confirm_seed: checked)
+  prior_executes: 0.0    # fraction of the episodes whose plant follows the prior's own action while the controller
+                         # labels it (DAgger's mixture; 0: the controller executes everywhere, behaviour cloning)
   rehearsal: 0.0         # weight of the ID episodes' loss run beside the OOD ones (0: none)
   learning_rate: 1.0e-3
   max_grad_norm: null

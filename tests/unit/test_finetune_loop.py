@@ -206,3 +206,27 @@ def test_the_loop_builds_each_iterations_worlds_from_its_placements():
         return world(seeds, ood)
     make_loop(iterations=2, rehearsal=0.5, worlds=recording, fresh_placements=True)[0].run()
     assert played == [((0, 1, 2, 3), True), ((0, 1, 2, 3), False), ((4, 5, 6, 7), True), ((4, 5, 6, 7), False)]
+
+
+def test_with_prior_executes_the_first_episodes_plants_follow_the_prior_and_the_rest_the_controller():
+    executed = []
+
+    def recording(seeds, ood):
+        built = world(seeds, ood)
+        step = built.env.step
+        built.env.step = lambda action: executed.append(action.clone()) or step(action)
+        return built
+    prior = LinearPrior()
+    settings = LoopSettings(iterations=1, seeds=(0, 1, 2, 3), steps=1, prior_executes=0.5)
+    loop = FineTuneLoop(PointTask(), prior, NominalDistillation(), torch.optim.SGD(prior.parameters(), lr=0.0),
+                        recording, settings)
+    loop.train_iteration(1)
+    start = PointEnv([0, 1, 2, 3], True).reset()
+    own = prior(start, None)[:, 0].detach().to(executed[0].dtype)  # the plant takes the default dtype
+    assert torch.allclose(executed[0][:2], own[:2])  # DAgger: the prior's own action, labelled by the controller
+    assert not torch.allclose(executed[0][2:], own[2:], atol=1e-2)  # the controller's: the OOD goal pulls it away
+
+
+def test_prior_executes_outside_zero_one_is_named():
+    with pytest.raises(ValueError, match="prior_executes"):
+        LoopSettings(iterations=1, seeds=(0,), steps=1, prior_executes=1.5)

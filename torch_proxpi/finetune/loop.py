@@ -53,6 +53,7 @@ class LoopSettings:
     steps: int  # control steps per episode
     fresh_placements: bool = False  # iteration i plays the seeds shifted by (i - 1) x their span: new problems
     rehearsal: float = 0.0  # weight of the ID episodes' loss; 0: no ID episodes
+    prior_executes: float = 0.0  # fraction of each batch's episodes whose plant follows the prior's own action
     eval_every: int = 1  # evaluate after every this many iterations (and after the last, and before the first)
     max_grad_norm: Optional[float] = None
     noise_stride: int = 100_000  # iteration i's episodes draw noise from seeds s + i * noise_stride
@@ -67,6 +68,9 @@ class LoopSettings:
         if not 0.0 <= self.rehearsal < 1.0:
             raise ValueError(f"finetune rehearsal is the ID episodes' loss weight, expected in [0, 1), got "
                              f"{self.rehearsal}")
+        if not 0.0 <= self.prior_executes <= 1.0:
+            raise ValueError(f"finetune prior_executes is a fraction of the episodes, expected in [0, 1], got "
+                             f"{self.prior_executes}")
         if self.eval_every < 1:
             raise ValueError(f"finetune eval_every must be >= 1, got {self.eval_every}")
         if self.max_grad_norm is not None and not self.max_grad_norm > 0:
@@ -161,7 +165,7 @@ class FineTuneLoop:
                     value = self.loss(output, state, scene)
                     losses[ood].append(float(value.detach()))
                     total = total + weight * value
-                    actions.append(output.action)
+                    actions.append(self._executed(output))
                 if not total.requires_grad:
                     raise ValueError("the fine-tuning loss does not depend on the prior's parameters under "
                                      f"{type(batches[0][0].world.controller.scheme).__name__}")
@@ -179,6 +183,15 @@ class FineTuneLoop:
         if s.rehearsal > 0:
             row["loss_rehearsal"] = sum(losses[False]) / len(losses[False])
         return row
+
+    def _executed(self, output: ControllerOutput) -> Tensor:
+        """What the plants execute: the controller's action, or in the first prior_executes of the episodes the
+        prior's own first action, so that the controller labels the states the prior alone reaches (DAgger's
+        mixture: behaviour cloning of the controller alone never sees the prior's own mistakes)."""
+        count = round(self.settings.prior_executes * output.action.shape[0])
+        if count == 0:
+            return output.action
+        return torch.cat((output.prior[:count, 0].detach(), output.action[count:]), 0)
 
     def _scores(self, iteration: int) -> dict:
         due = iteration == 0 or iteration % self.settings.eval_every == 0 or iteration == self.settings.iterations
