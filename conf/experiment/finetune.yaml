@@ -27,6 +27,8 @@ finetune:
                            # all below the held-out confirm_seed: checked)
   prior_executes: 0.0    # fraction of the episodes whose plant follows the prior's own action while the controller
                          # labels it (DAgger's mixture; 0: the controller executes everywhere, behaviour cloning)
+  replay_steps: 0        # after each iteration's episodes: optimizer steps of action distillation on minibatches
+  replay_batch: 256      #   of every labelled state so far (DAgger's aggregated dataset); 0: none
   rehearsal: 0.0         # weight of the ID episodes' loss run beside the OOD ones (0: none)
   learning_rate: 1.0e-3
   max_grad_norm: null

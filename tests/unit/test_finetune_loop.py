@@ -230,3 +230,32 @@ def test_with_prior_executes_the_first_episodes_plants_follow_the_prior_and_the_
 def test_prior_executes_outside_zero_one_is_named():
     with pytest.raises(ValueError, match="prior_executes"):
         LoopSettings(iterations=1, seeds=(0,), steps=1, prior_executes=1.5)
+
+
+def test_replay_trains_on_the_aggregated_labelled_states_and_a_resumed_run_keeps_them(tmp_path):
+    def replaying(directory, iterations):
+        torch.manual_seed(0)
+        prior = LinearPrior()
+        settings = LoopSettings(iterations=iterations, seeds=(0, 1, 2, 3), steps=6, replay_steps=20, replay_batch=8)
+        return FineTuneLoop(PointTask(), prior, NominalDistillation(), torch.optim.Adam(prior.parameters(), lr=0.05),
+                            world, settings, evaluate, directory)
+    loop = replaying(tmp_path / "straight", 3)
+    curve = loop.run()
+    assert len(loop.dataset[True]) == 3 * 6 * 4 and len(loop.dataset[False]) == 0  # every replan of every seed
+    assert all(row["loss_replay"] > 0 for row in curve[1:])
+    assert curve[-1]["prior_cost_ood"] < 0.5 * curve[0]["prior_cost_ood"]
+    replaying(tmp_path / "split", 2).run()
+    resumed = replaying(tmp_path / "split", 3)
+    assert [row["loss_replay"] for row in resumed.run()[1:]] == [row["loss_replay"] for row in curve[1:]]
+
+
+def test_the_aggregated_dataset_samples_states_scenes_and_labels_row_by_row():
+    from torch_proxpi.finetune.loop import LabelledStates
+    data = LabelledStates()
+    for offset in (0.0, 10.0):
+        state = torch.arange(4.0)[:, None].repeat(1, 2) + offset
+        data.add(state, GoalScene(goal=state.clone()), -state)
+    state, scene, label = data.sample(64, torch.Generator().manual_seed(0))
+    assert len(data) == 8 and state.shape == (64, 2)
+    assert torch.equal(scene.goal, state) and torch.equal(label, -state)  # rows stay together
+    assert set(state[:, 0].tolist()) == {0.0, 1.0, 2.0, 3.0, 10.0, 11.0, 12.0, 13.0}

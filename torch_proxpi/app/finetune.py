@@ -229,7 +229,8 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
                           device)
     loop_settings = LoopSettings(iterations=ft.iterations, seeds=tuple(tune_seeds), steps=episodes_task.episode_steps,
                                  rehearsal=ft.rehearsal, eval_every=ft.eval_every, max_grad_norm=ft.max_grad_norm,
-                                 fresh_placements=ft.fresh_placements, prior_executes=ft.prior_executes)
+                                 fresh_placements=ft.fresh_placements, prior_executes=ft.prior_executes,
+                                 replay_steps=ft.replay_steps, replay_batch=ft.replay_batch)
     played = loop_settings.all_placements()
     if played & set(confirm_seeds):
         raise ValueError(f"finetune.fresh_placements: {ft.iterations} iterations of {len(tune_seeds)} new seeds play "
@@ -261,7 +262,8 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     finetune = {
         "loss": ft.loss, "through_controller": ft.loss in THROUGH_CONTROLLER, "scheme": scheme_name,
         "compare": list(ft.compare), "iterations": ft.iterations, "eval_every": ft.eval_every,
-        "rehearsal": ft.rehearsal, "prior_executes": ft.prior_executes, "fresh_placements": ft.fresh_placements,
+        "rehearsal": ft.rehearsal, "prior_executes": ft.prior_executes,
+        "replay_steps": ft.replay_steps, "replay_batch": ft.replay_batch, "fresh_placements": ft.fresh_placements,
         "tuning_placements": [min(played), max(played)], "learning_rate": ft.learning_rate, "max_grad_norm": ft.max_grad_norm,
         "tune_seeds": [tune_seeds[0], tune_seeds[-1]], "confirm_seeds": [confirm_seeds[0], confirm_seeds[-1]],
         **headline_keys(before["confirm"], after["confirm"]),  # held-out seeds: the headline

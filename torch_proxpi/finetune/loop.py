@@ -13,6 +13,7 @@ Nothing here knows Hydra or the app: the worlds and the evaluation come in as ca
 from __future__ import annotations
 
 import csv
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -57,6 +58,8 @@ class LoopSettings:
     eval_every: int = 1  # evaluate after every this many iterations (and after the last, and before the first)
     max_grad_norm: Optional[float] = None
     noise_stride: int = 100_000  # iteration i's episodes draw noise from seeds s + i * noise_stride
+    replay_steps: int = 0  # after each iteration's episodes, this many optimizer steps on the aggregated dataset
+    replay_batch: int = 256  # labelled states per replay step (per world: OOD, and ID with rehearsal)
 
     def __post_init__(self):
         if self.iterations < 1:
@@ -71,6 +74,9 @@ class LoopSettings:
         if not 0.0 <= self.prior_executes <= 1.0:
             raise ValueError(f"finetune prior_executes is a fraction of the episodes, expected in [0, 1], got "
                              f"{self.prior_executes}")
+        if self.replay_steps < 0 or self.replay_batch < 1:
+            raise ValueError(f"finetune replay: expected replay_steps >= 0 and replay_batch >= 1, got "
+                             f"{self.replay_steps} and {self.replay_batch}")
         if self.eval_every < 1:
             raise ValueError(f"finetune eval_every must be >= 1, got {self.eval_every}")
         if self.max_grad_norm is not None and not self.max_grad_norm > 0:
@@ -88,6 +94,34 @@ class LoopSettings:
     def all_placements(self) -> set[int]:
         """Every seed some iteration plays (to check it stays clear of held-out seeds)."""
         return {seed for i in range(1, self.iterations + 1) for seed in self.placements(i)}
+
+
+class LabelledStates:
+    """DAgger's aggregated dataset of one world: every state the episodes visited, its scene and the
+    controller's action there (the label, whichever action the plant executed), over all iterations so far."""
+
+    def __init__(self):
+        self.parts: list[tuple[Tensor, Scene, Tensor]] = []
+        self._joined: Optional[tuple[Tensor, Scene, Tensor]] = None
+
+    def add(self, state: Tensor, scene: Scene, action: Tensor) -> None:
+        self.parts.append((state.detach(), scene, action.detach()))
+        self._joined = None
+
+    def __len__(self) -> int:
+        return sum(state.shape[0] for state, _, _ in self.parts)
+
+    def sample(self, size: int, generator: torch.Generator) -> tuple[Tensor, Scene, Tensor]:
+        """``size`` labelled states drawn uniformly with replacement: (state [n, nx], scene of n, label [n, nu])."""
+        if not self.parts:
+            raise ValueError("the aggregated dataset is empty: no episode has been labelled yet")
+        if self._joined is None:
+            states, scenes, labels = zip(*self.parts)
+            fields = {name: torch.cat([scene.tensors()[name] for scene in scenes]) for name in scenes[0].tensors()}
+            self._joined = torch.cat(states), dataclasses.replace(scenes[0], **fields), torch.cat(labels)
+        state, scene, label = self._joined
+        rows = torch.randint(state.shape[0], (size,), generator=generator).to(state.device)
+        return state[rows], scene.select(rows), label[rows]
 
 
 class _Episodes:
@@ -131,6 +165,7 @@ class FineTuneLoop:
         self.parameters = trainable_parameters(prior)
         self.curve: list[dict] = []
         self.iteration = 0
+        self.dataset = {True: LabelledStates(), False: LabelledStates()}  # ood -> its labelled states
 
     def run(self) -> list[dict]:
         """Train to ``settings.iterations`` (from the checkpoint when there is one); returns the curve's rows."""
@@ -164,6 +199,8 @@ class FineTuneLoop:
                     output, state, scene = episodes.replan()
                     value = self.loss(output, state, scene)
                     losses[ood].append(float(value.detach()))
+                    if s.replay_steps:
+                        self.dataset[ood].add(state, scene, output.action)
                     total = total + weight * value
                     actions.append(self._executed(output))
                 if not total.requires_grad:
@@ -179,10 +216,31 @@ class FineTuneLoop:
             for world in worlds:
                 world.close()
         row = {"iteration": iteration, "loss": sum(losses[True]) / len(losses[True]),
-               "grad_norm": sum(norms) / len(norms), "train_wall_s": time.perf_counter() - start}
+               "grad_norm": sum(norms) / len(norms)}
         if s.rehearsal > 0:
             row["loss_rehearsal"] = sum(losses[False]) / len(losses[False])
+        if s.replay_steps:
+            row["loss_replay"] = self.replay(iteration, mix)
+        row["train_wall_s"] = time.perf_counter() - start
         return row
+
+    def replay(self, iteration: int, mix: list[tuple[bool, float]]) -> float:
+        """replay_steps optimizer steps of action distillation on random minibatches of the aggregated dataset
+        (every iteration's labelled states: DAgger's supervised step, on decorrelated samples rather than one
+        replan's consecutive states); returns the mean minibatch loss."""
+        s, generator, values = self.settings, torch.Generator().manual_seed(iteration), []
+        for _ in range(s.replay_steps):
+            total = 0.0
+            for ood, weight in mix:
+                state, scene, label = self.dataset[ood].sample(s.replay_batch, generator)
+                first = self.prior(state, scene)[:, 0]
+                total = total + weight * (first - label.to(first)).square().sum(-1).mean()
+            self.optimizer.zero_grad(set_to_none=True)
+            total.backward()
+            torch.nn.utils.clip_grad_norm_(self.parameters, s.max_grad_norm or float("inf"))
+            self.optimizer.step()
+            values.append(float(total.detach()))
+        return sum(values) / len(values)
 
     def _executed(self, output: ControllerOutput) -> Tensor:
         """What the plants execute: the controller's action, or in the first prior_executes of the episodes the
@@ -215,6 +273,8 @@ class FineTuneLoop:
         self.prior.load_state_dict(checkpoint["prior"])
         self.optimizer.load_state_dict(checkpoint["optimizer"])
         self.iteration, self.curve = checkpoint["iteration"], checkpoint["curve"]
+        for ood, parts in checkpoint.get("dataset", {}).items():
+            self.dataset[ood].parts = list(parts)
         return True
 
     def _save(self) -> None:
@@ -223,7 +283,7 @@ class FineTuneLoop:
         self.directory.mkdir(parents=True, exist_ok=True)
         checkpoint = {"prior": self.prior.state_dict(), "optimizer": self.optimizer.state_dict(),
                       "iteration": self.iteration, "curve": self.curve, "provenance": self.provenance,
-                      "config": self.config}
+                      "config": self.config, "dataset": {ood: data.parts for ood, data in self.dataset.items()}}
         partial = self.directory / (CHECKPOINT + ".partial")
         torch.save(checkpoint, partial)
         partial.replace(self.directory / CHECKPOINT)  # a run killed mid-write keeps the previous checkpoint
