@@ -13,6 +13,7 @@ Nothing here knows Hydra or the app: the worlds and the evaluation come in as ca
 from __future__ import annotations
 
 import csv
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,10 +52,14 @@ class LoopSettings:
     iterations: int
     seeds: tuple[int, ...]  # tuning seeds, all run as one batch per iteration
     steps: int  # control steps per episode
+    fresh_placements: bool = False  # iteration i plays the seeds shifted by (i - 1) x their span: new problems
     rehearsal: float = 0.0  # weight of the ID episodes' loss; 0: no ID episodes
+    prior_executes: float = 0.0  # fraction of each batch's episodes whose plant follows the prior's own action
     eval_every: int = 1  # evaluate after every this many iterations (and after the last, and before the first)
     max_grad_norm: Optional[float] = None
     noise_stride: int = 100_000  # iteration i's episodes draw noise from seeds s + i * noise_stride
+    replay_steps: int = 0  # after each iteration's episodes, this many optimizer steps on the aggregated dataset
+    replay_batch: int = 256  # labelled states per replay step (per world: OOD, and ID with rehearsal)
 
     def __post_init__(self):
         if self.iterations < 1:
@@ -66,10 +71,57 @@ class LoopSettings:
         if not 0.0 <= self.rehearsal < 1.0:
             raise ValueError(f"finetune rehearsal is the ID episodes' loss weight, expected in [0, 1), got "
                              f"{self.rehearsal}")
+        if not 0.0 <= self.prior_executes <= 1.0:
+            raise ValueError(f"finetune prior_executes is a fraction of the episodes, expected in [0, 1], got "
+                             f"{self.prior_executes}")
+        if self.replay_steps < 0 or self.replay_batch < 1:
+            raise ValueError(f"finetune replay: expected replay_steps >= 0 and replay_batch >= 1, got "
+                             f"{self.replay_steps} and {self.replay_batch}")
         if self.eval_every < 1:
             raise ValueError(f"finetune eval_every must be >= 1, got {self.eval_every}")
         if self.max_grad_norm is not None and not self.max_grad_norm > 0:
             raise ValueError(f"max_grad_norm must be > 0 or None, got {self.max_grad_norm}")
+
+    def placements(self, iteration: int) -> list[int]:
+        """The seeds whose problems (start, goal, obstacle) iteration ``iteration`` (1, 2, ...) plays: the tuning
+        seeds every time, or with fresh_placements the next block of as many seeds (a detour that generalises
+        needs many obstacle placements, not the same few seen again)."""
+        if not self.fresh_placements:
+            return list(self.seeds)
+        span = max(self.seeds) - min(self.seeds) + 1
+        return [seed + (iteration - 1) * span for seed in self.seeds]
+
+    def all_placements(self) -> set[int]:
+        """Every seed some iteration plays (to check it stays clear of held-out seeds)."""
+        return {seed for i in range(1, self.iterations + 1) for seed in self.placements(i)}
+
+
+class LabelledStates:
+    """DAgger's aggregated dataset of one world: every state the episodes visited, its scene and the
+    controller's action there (the label, whichever action the plant executed), over all iterations so far."""
+
+    def __init__(self):
+        self.parts: list[tuple[Tensor, Scene, Tensor]] = []
+        self._joined: Optional[tuple[Tensor, Scene, Tensor]] = None
+
+    def add(self, state: Tensor, scene: Scene, action: Tensor) -> None:
+        self.parts.append((state.detach(), scene, action.detach()))
+        self._joined = None
+
+    def __len__(self) -> int:
+        return sum(state.shape[0] for state, _, _ in self.parts)
+
+    def sample(self, size: int, generator: torch.Generator) -> tuple[Tensor, Scene, Tensor]:
+        """``size`` labelled states drawn uniformly with replacement: (state [n, nx], scene of n, label [n, nu])."""
+        if not self.parts:
+            raise ValueError("the aggregated dataset is empty: no episode has been labelled yet")
+        if self._joined is None:
+            states, scenes, labels = zip(*self.parts)
+            fields = {name: torch.cat([scene.tensors()[name] for scene in scenes]) for name in scenes[0].tensors()}
+            self._joined = torch.cat(states), dataclasses.replace(scenes[0], **fields), torch.cat(labels)
+        state, scene, label = self._joined
+        rows = torch.randint(state.shape[0], (size,), generator=generator).to(state.device)
+        return state[rows], scene.select(rows), label[rows]
 
 
 class _Episodes:
@@ -97,18 +149,23 @@ class FineTuneLoop:
 
     directory: where the checkpoint and the learning curve go (None: nowhere, no resume).
     provenance: stored in the checkpoint as is (what was tuned, from which files, with which settings).
+    config: the settings a checkpoint must have been written under to be resumed (a nested dict of plain
+        values; resume refuses one that differs, naming the keys). Leave out what may change between the
+        two runs, such as the number of iterations (a resumed run may train further).
     """
 
     def __init__(self, task: Task, prior: Prior, loss: Loss, optimizer: torch.optim.Optimizer, worlds: WorldFactory,
                  settings: LoopSettings, evaluate: Optional[Evaluate] = None, directory: Optional[Path] = None,
-                 provenance: Optional[dict] = None):
+                 provenance: Optional[dict] = None, config: Optional[dict] = None):
         self.task, self.prior, self.loss, self.optimizer = task, prior, loss, optimizer
         self.worlds, self.settings, self.evaluate = worlds, settings, evaluate
         self.directory = Path(directory) if directory is not None else None
         self.provenance = provenance or {}
+        self.config = config or {}
         self.parameters = trainable_parameters(prior)
         self.curve: list[dict] = []
         self.iteration = 0
+        self.dataset = {True: LabelledStates(), False: LabelledStates()}  # ood -> its labelled states
 
     def run(self) -> list[dict]:
         """Train to ``settings.iterations`` (from the checkpoint when there is one); returns the curve's rows."""
@@ -125,7 +182,8 @@ class FineTuneLoop:
     def train_iteration(self, iteration: int) -> dict:
         """One batch of OOD episodes (and ID ones with rehearsal), one optimizer step per replan."""
         s = self.settings
-        seeds = [seed + iteration * s.noise_stride for seed in s.seeds]
+        placements = s.placements(iteration)
+        seeds = [seed + iteration * s.noise_stride for seed in placements]
         mix = [(True, 1.0 - s.rehearsal)] + ([(False, s.rehearsal)] if s.rehearsal > 0 else [])
         start, worlds = time.perf_counter(), []
         losses: dict[bool, list[float]] = {ood: [] for ood, _ in mix}
@@ -133,7 +191,7 @@ class FineTuneLoop:
         try:
             batches = []
             for ood, weight in mix:
-                worlds.append(self.worlds(list(s.seeds), ood))
+                worlds.append(self.worlds(placements, ood))
                 batches.append((_Episodes(worlds[-1], self.task, self.prior, seeds), ood, weight))
             for _ in range(s.steps):
                 total, actions = 0.0, []
@@ -141,8 +199,10 @@ class FineTuneLoop:
                     output, state, scene = episodes.replan()
                     value = self.loss(output, state, scene)
                     losses[ood].append(float(value.detach()))
+                    if s.replay_steps:
+                        self.dataset[ood].add(state, scene, output.action)
                     total = total + weight * value
-                    actions.append(output.action)
+                    actions.append(self._executed(output))
                 if not total.requires_grad:
                     raise ValueError("the fine-tuning loss does not depend on the prior's parameters under "
                                      f"{type(batches[0][0].world.controller.scheme).__name__}")
@@ -156,10 +216,40 @@ class FineTuneLoop:
             for world in worlds:
                 world.close()
         row = {"iteration": iteration, "loss": sum(losses[True]) / len(losses[True]),
-               "grad_norm": sum(norms) / len(norms), "train_wall_s": time.perf_counter() - start}
+               "grad_norm": sum(norms) / len(norms)}
         if s.rehearsal > 0:
             row["loss_rehearsal"] = sum(losses[False]) / len(losses[False])
+        if s.replay_steps:
+            row["loss_replay"] = self.replay(iteration, mix)
+        row["train_wall_s"] = time.perf_counter() - start
         return row
+
+    def replay(self, iteration: int, mix: list[tuple[bool, float]]) -> float:
+        """replay_steps optimizer steps of action distillation on random minibatches of the aggregated dataset
+        (every iteration's labelled states: DAgger's supervised step, on decorrelated samples rather than one
+        replan's consecutive states); returns the mean minibatch loss."""
+        s, generator, values = self.settings, torch.Generator().manual_seed(iteration), []
+        for _ in range(s.replay_steps):
+            total = 0.0
+            for ood, weight in mix:
+                state, scene, label = self.dataset[ood].sample(s.replay_batch, generator)
+                first = self.prior(state, scene)[:, 0]
+                total = total + weight * (first - label.to(first)).square().sum(-1).mean()
+            self.optimizer.zero_grad(set_to_none=True)
+            total.backward()
+            torch.nn.utils.clip_grad_norm_(self.parameters, s.max_grad_norm or float("inf"))
+            self.optimizer.step()
+            values.append(float(total.detach()))
+        return sum(values) / len(values)
+
+    def _executed(self, output: ControllerOutput) -> Tensor:
+        """What the plants execute: the controller's action, or in the first prior_executes of the episodes the
+        prior's own first action, so that the controller labels the states the prior alone reaches (DAgger's
+        mixture: behaviour cloning of the controller alone never sees the prior's own mistakes)."""
+        count = round(self.settings.prior_executes * output.action.shape[0])
+        if count == 0:
+            return output.action
+        return torch.cat((output.prior[:count, 0].detach(), output.action[count:]), 0)
 
     def _scores(self, iteration: int) -> dict:
         due = iteration == 0 or iteration % self.settings.eval_every == 0 or iteration == self.settings.iterations
@@ -175,9 +265,16 @@ class FineTuneLoop:
         if self.directory is None or not (self.directory / CHECKPOINT).is_file():
             return False
         checkpoint = torch.load(self.directory / CHECKPOINT, map_location="cpu", weights_only=False)
+        differences = config_differences(checkpoint.get("config", {}), self.config)
+        if differences:
+            raise ValueError(f"{self.directory / CHECKPOINT} was written by a run with other settings: "
+                             f"{', '.join(differences)}; rerun with the checkpoint's settings, or delete it to "
+                             f"start over")
         self.prior.load_state_dict(checkpoint["prior"])
         self.optimizer.load_state_dict(checkpoint["optimizer"])
         self.iteration, self.curve = checkpoint["iteration"], checkpoint["curve"]
+        for ood, parts in checkpoint.get("dataset", {}).items():
+            self.dataset[ood].parts = list(parts)
         return True
 
     def _save(self) -> None:
@@ -185,11 +282,25 @@ class FineTuneLoop:
             return
         self.directory.mkdir(parents=True, exist_ok=True)
         checkpoint = {"prior": self.prior.state_dict(), "optimizer": self.optimizer.state_dict(),
-                      "iteration": self.iteration, "curve": self.curve, "provenance": self.provenance}
+                      "iteration": self.iteration, "curve": self.curve, "provenance": self.provenance,
+                      "config": self.config, "dataset": {ood: data.parts for ood, data in self.dataset.items()}}
         partial = self.directory / (CHECKPOINT + ".partial")
         torch.save(checkpoint, partial)
         partial.replace(self.directory / CHECKPOINT)  # a run killed mid-write keeps the previous checkpoint
         write_curve(self.curve, self.directory / CURVE)
+
+
+def config_differences(stored: dict, current: dict, prefix: str = "") -> list[str]:
+    """The dotted keys whose values differ between two nested configs, each as 'key: stored -> current'
+    (a key only one of them has reads as <absent> in the other)."""
+    differences = []
+    for key in sorted(set(stored) | set(current), key=str):
+        a, b = stored.get(key, "<absent>"), current.get(key, "<absent>")
+        if isinstance(a, dict) and isinstance(b, dict):
+            differences += config_differences(a, b, f"{prefix}{key}.")
+        elif a != b:
+            differences.append(f"{prefix}{key}: {a!r} -> {b!r}")
+    return differences
 
 
 def write_curve(rows: list[dict], path: Path) -> None:
