@@ -70,3 +70,22 @@ def test_the_weighted_objective_loss_tunes_the_prior_through_the_app_and_its_los
 def test_overlapping_confirmation_seeds_are_refused(tmp_path):
     done = app("+experiment=finetune", "seeds=2", "finetune.confirm_seed=1", f"hydra.run.dir={tmp_path / 'run'}")
     assert done.returncode != 0 and "overlap the tuning seeds" in done.stderr
+
+
+def test_fresh_placements_that_would_reach_the_held_out_seeds_are_refused(tmp_path):
+    done = app("+experiment=finetune", "task=nav2d", "seeds=2", "finetune.iterations=3", "finetune.fresh_placements=true",
+               "finetune.confirm_seed=4", f"hydra.run.dir={tmp_path / 'run'}")
+    assert done.returncode != 0 and "into the held-out seeds 4..5" in done.stderr, done.stderr
+
+
+def test_resuming_a_checkpoint_written_under_other_settings_is_refused_naming_the_keys(tmp_path):
+    out = tmp_path / "run"
+    first = app(*TINY, "finetune.iterations=1", "finetune.compare=[]", f"hydra.run.dir={out}")
+    assert first.returncode == 0, first.stderr
+    changed = app(*TINY, "finetune.iterations=2", "finetune.compare=[]", "finetune.learning_rate=1e-4",
+                  f"hydra.run.dir={out}")
+    assert changed.returncode != 0
+    assert "other settings: finetune.learning_rate: 0.003 -> 0.0001" in changed.stderr, changed.stderr
+    extended = app(*TINY, "finetune.iterations=2", "finetune.compare=[]", f"hydra.run.dir={out}")
+    assert extended.returncode == 0, extended.stderr  # training further is what resuming is for
+    assert [row["iteration"] for row in json.loads((out / "results.json").read_text())["finetune"]["curve"]] == [0, 1, 2]

@@ -64,6 +64,12 @@ def prior_alone_view(prior: Prior) -> Prior:
     return prior
 
 
+def first_action_of(prior: Prior):
+    """(state, scene) -> the prior's first action, as the prior alone executes it (its horizon-1 view)."""
+    view = prior_alone_view(prior)
+    return lambda state, scene: view(state, scene)[:, 0]
+
+
 def summary(progress: np.ndarray, collided: np.ndarray) -> dict:
     return {"progress_mean": float(np.mean(progress)), "progress_std": float(np.std(progress)),
             "collisions": int(np.sum(collided)), "progress": [float(p) for p in progress]}
@@ -243,7 +249,8 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
                                   {"confirm": confirm_seeds}, device)
     loop = FineTuneLoop(episodes_task, prior, make_loss(ft.loss, episodes_task), optimizer,
                         world_factory(cfg, episodes_task, settings, compared[scheme_name], device), loop_settings,
-                        curve_scores(curve_evaluation), output_dir, provenance, resumable_config(provenance["config"]))
+                        curve_scores(curve_evaluation), output_dir, provenance, resumable_config(provenance["config"]),
+                        first_action=first_action_of(prior))
 
     start = time.perf_counter()
     before = evaluate(prior) if not loop.resume() else read_results_before(output_dir)

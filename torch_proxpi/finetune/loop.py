@@ -149,6 +149,8 @@ class FineTuneLoop:
 
     directory: where the checkpoint and the learning curve go (None: nowhere, no resume).
     provenance: stored in the checkpoint as is (what was tuned, from which files, with which settings).
+    first_action: (state, scene) -> the prior's first action with its gradient, what replay distils (None: the
+        first step of the prior's plan; a closed-loop policy prior can pass its horizon-1 view, T times cheaper).
     config: the settings a checkpoint must have been written under to be resumed (a nested dict of plain
         values; resume refuses one that differs, naming the keys). Leave out what may change between the
         two runs, such as the number of iterations (a resumed run may train further).
@@ -156,12 +158,14 @@ class FineTuneLoop:
 
     def __init__(self, task: Task, prior: Prior, loss: Loss, optimizer: torch.optim.Optimizer, worlds: WorldFactory,
                  settings: LoopSettings, evaluate: Optional[Evaluate] = None, directory: Optional[Path] = None,
-                 provenance: Optional[dict] = None, config: Optional[dict] = None):
+                 provenance: Optional[dict] = None, config: Optional[dict] = None,
+                 first_action: Optional[Callable[[Tensor, Scene], Tensor]] = None):
         self.task, self.prior, self.loss, self.optimizer = task, prior, loss, optimizer
         self.worlds, self.settings, self.evaluate = worlds, settings, evaluate
         self.directory = Path(directory) if directory is not None else None
         self.provenance = provenance or {}
         self.config = config or {}
+        self.first_action = first_action or (lambda state, scene: self.prior(state, scene)[:, 0])
         self.parameters = trainable_parameters(prior)
         self.curve: list[dict] = []
         self.iteration = 0
@@ -233,7 +237,7 @@ class FineTuneLoop:
             total = 0.0
             for ood, weight in mix:
                 state, scene, label = self.dataset[ood].sample(s.replay_batch, generator)
-                first = self.prior(state, scene)[:, 0]
+                first = self.first_action(state, scene)
                 total = total + weight * (first - label.to(first)).square().sum(-1).mean()
             self.optimizer.zero_grad(set_to_none=True)
             total.backward()
