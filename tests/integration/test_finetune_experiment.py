@@ -10,7 +10,8 @@ pytestmark = pytest.mark.integration
 
 TINY = ("+experiment=finetune", "task=nav2d", "seeds=2", "task.episode_steps=6", "finetune.iterations=2",
         "finetune.eval_every=1", "finetune.rehearsal=0.3", "finetune.loss=distill_nominal",
-        "finetune.learning_rate=3e-3", "threads=1")
+        "finetune.learning_rate=3e-3", "finetune.fresh_placements=false", "finetune.prior_executes=0",
+        "finetune.replay_steps=0", "threads=1")  # the loop's mechanics: the same two seeds, the controller executing
 
 
 def app(*overrides):
@@ -57,7 +58,8 @@ def test_the_weighted_objective_loss_tunes_the_prior_through_the_app_and_its_los
     out = tmp_path / "run"
     done = app("+experiment=finetune", "task=nav2d", "seeds=2", "task.episode_steps=30", "finetune.iterations=3",
                "finetune.eval_every=3", "finetune.loss=weighted_objective", "finetune.learning_rate=1e-2",
-               "finetune.compare=[]", f"hydra.run.dir={out}")
+               "finetune.compare=[]", "finetune.fresh_placements=false", "finetune.prior_executes=0",
+               "finetune.replay_steps=0", "finetune.rehearsal=0", f"hydra.run.dir={out}")
     assert done.returncode == 0, done.stderr
     ft = json.loads((out / "results.json").read_text())["finetune"]
     assert ft["through_controller"] is True

@@ -16,7 +16,8 @@ def test_a_tiny_fr3_switch_run_writes_the_new_target_keys_the_curve_and_the_k8_c
     done = subprocess.run([sys.executable, "-m", "torch_proxpi", "+experiment=finetune", "task=fr3_switch", "seeds=2",
                            "finetune.iterations=1", "finetune.confirm_seeds=2", "finetune.new_target.episode_steps=4",
                            "finetune.new_target.compare_seeds=1", "finetune.compare=[]",
-                           "finetune.loss=distill_nominal", "task.episode_steps=8", "task.switch_time=0.06",
+                           "finetune.loss=distill_nominal", "finetune.replay_steps=2", "finetune.replay_batch=4",
+                           "task.episode_steps=8", "task.switch_time=0.06",
                            "threads=1", f"hydra.run.dir={out}"], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     ft = json.loads((out / "results.json").read_text())["finetune"]

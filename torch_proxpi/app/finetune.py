@@ -233,8 +233,10 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     compared = compared_schemes(cfg, settings, ft.compare)
     evaluate = Evaluation(cfg, episodes_task, settings, compared, {"tune": tune_seeds, "confirm": confirm_seeds},
                           device)
+    # a target-blind prior cannot keep its training target beside the new one: fr3_switch rehearses new_target's
+    rehearsal = ft.rehearsal if episodes_task is task else ft.new_target.rehearsal
     loop_settings = LoopSettings(iterations=ft.iterations, seeds=tuple(tune_seeds), steps=episodes_task.episode_steps,
-                                 rehearsal=ft.rehearsal, eval_every=ft.eval_every, max_grad_norm=ft.max_grad_norm,
+                                 rehearsal=rehearsal, eval_every=ft.eval_every, max_grad_norm=ft.max_grad_norm,
                                  fresh_placements=ft.fresh_placements, prior_executes=ft.prior_executes,
                                  replay_steps=ft.replay_steps, replay_batch=ft.replay_batch)
     played = loop_settings.all_placements()
@@ -269,7 +271,7 @@ def run_finetune(cfg: DictConfig, output_dir: Path) -> dict:
     finetune = {
         "loss": ft.loss, "through_controller": ft.loss in THROUGH_CONTROLLER, "scheme": scheme_name,
         "compare": list(ft.compare), "iterations": ft.iterations, "eval_every": ft.eval_every,
-        "rehearsal": ft.rehearsal, "prior_executes": ft.prior_executes,
+        "rehearsal": rehearsal, "prior_executes": ft.prior_executes,
         "replay_steps": ft.replay_steps, "replay_batch": ft.replay_batch, "fresh_placements": ft.fresh_placements,
         "tuning_placements": [min(played), max(played)], "learning_rate": ft.learning_rate, "max_grad_norm": ft.max_grad_norm,
         "tune_seeds": [tune_seeds[0], tune_seeds[-1]], "confirm_seeds": [confirm_seeds[0], confirm_seeds[-1]],
