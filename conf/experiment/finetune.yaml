@@ -6,7 +6,12 @@
 #     (a prior that observes the obstacle, zeros in distribution: the detour is learnable). The defaults below are
 #     DAgger as a practitioner runs it, chosen on this setting (held-out seeds 1000-1031 only scored; the tuning
 #     placements are seeds 0-999, 50 new ones per iteration): measured 2026-12-18, 2 shared cores, threads=1,
-#     finetune.confirm_seeds=32 finetune.compare=[]: @RESULT@
+#     finetune.confirm_seeds=32 finetune.compare=[]: held-out prior alone
+#     OOD 0.000 -> 0.882 (0/32 collisions), ID 1.000 -> 0.995; tuning seeds 0-49 OOD 0.000 -> 0.869, ID 1.000 -> 0.999;
+#     ProxPI with the tuned prior OOD 0.971 -> 0.954, ID 0.988 -> 0.984. Held-out prior-alone OOD along the curve
+#     0.19, 0.50, 0.57, 0.63, 0.69, 0.75, 0.75, 0.83, 0.88, 0.88 (iterations 2, 4, .., 20); 20 iterations
+#     train 1340 s (38-123 s each, by the machine's load), 31 min wall in all (three resumed invocations).
+#
 #     What did not get there (held-out prior-alone OOD): distill_nominal at lr 1e-3, the same 50 placements every
 #     iteration, 0.08 -> 0.33 -> 0.49 (3 iterations, ID 1.0 -> 0.33 after the first); at lr 3e-4 0.03 (ID 0.25) after
 #     2; distill_actions with the controller executing (behaviour cloning) 0.35, 0.24, 0.26 after 2, 4, 6; with
