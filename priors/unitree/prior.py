@@ -65,6 +65,8 @@ class LocomotionPrior(nn.Module):
     command: (vx, vy, wz) the policy is asked to track; zero: stand.
     """
 
+    episode_memory = True  # the observation holds the last action (and, for the G1, a history)
+
     def __init__(self, policy: nn.Module, deploy: DeployConfig, robot: RobotModel, horizon: int,
                  command: Sequence[float] = (0.0, 0.0, 0.0)):
         super().__init__()

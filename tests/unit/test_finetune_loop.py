@@ -249,6 +249,14 @@ def test_replay_trains_on_the_aggregated_labelled_states_and_a_resumed_run_keeps
     assert [row["loss_replay"] for row in resumed.run()[1:]] == [row["loss_replay"] for row in curve[1:]]
 
 
+def test_replay_is_refused_for_a_prior_that_remembers_its_episode():
+    prior = LinearPrior()
+    prior.episode_memory = True  # as the locomotion prior (its last action) and a re-queried prior (its plan)
+    settings = LoopSettings(iterations=1, seeds=(0,), steps=2, replay_steps=5)
+    with pytest.raises(ValueError, match="replay_steps=5: LinearPrior remembers its episode"):
+        FineTuneLoop(PointTask(), prior, NominalDistillation(), torch.optim.Adam(prior.parameters()), world, settings)
+
+
 def test_the_aggregated_dataset_samples_states_scenes_and_labels_row_by_row():
     from torch_proxpi.finetune.loop import LabelledStates
     data = LabelledStates()

@@ -8,7 +8,7 @@ import torch
 from hydra import compose, initialize_config_module
 from torch import Tensor, nn
 
-from torch_proxpi.contract.prior import has_log_prob
+from torch_proxpi.contract.prior import has_episode_memory, has_log_prob
 from torch_proxpi.priors.requery import RequeriedPrior, requeried
 
 
@@ -64,6 +64,10 @@ def test_plan_is_shifted_between_queries_and_drawn_fresh_every_h_steps():
 def test_a_horizon_longer_than_the_plan_holds_its_last_action():
     plans = run(RequeriedPrior(CountingPrior(), requery_every=20), steps=8)
     assert plans[7][0, :, 0].tolist() == [130.0] * 4
+
+
+def test_a_carried_plan_is_episode_memory():
+    assert not has_episode_memory(CountingPrior()) and has_episode_memory(RequeriedPrior(CountingPrior(), 3))
 
 
 def test_problems_are_requeried_on_their_own_schedule():

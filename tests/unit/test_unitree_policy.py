@@ -165,12 +165,13 @@ def test_prior_holds_the_policy_target_over_the_horizon_in_actuator_order(robot)
 
 @pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)
 def test_prior_implements_the_protocol_and_names_its_files(robot):
-    from torch_proxpi.contract.prior import Prior
+    from torch_proxpi.contract.prior import Prior, has_episode_memory
 
     prior = locomotion_prior(robot, horizon=40)
     assert isinstance(prior, Prior)
     assert (prior.horizon, prior.action_dim) == (40, robot_model(robot).nu)
     assert [p.name for p in prior.source_files] == ["policy.onnx", "deploy.yaml"]
+    assert has_episode_memory(prior)  # its observation holds the last action: fine-tuning's replay refuses it
 
 
 def test_real_policy_output_is_offset_plus_quarter_raw_in_actuator_order():

@@ -24,6 +24,9 @@ class Prior(Protocol):
     log_prob (optional, Residual-MPPI needs it): (state, scene, samples [B, K, T, nu]) -> [B, K].
     episode_info (optional): () -> a JSON-able dict of what the prior did this episode that a reader of
     results.json must know (e.g. the locomotion policy's held non-finite outputs); it lands as ``prior_info``.
+    episode_memory (optional, False when absent): True where a call's output depends on the episode so far
+    (an observation history, a carried plan) and not on (state, scene) alone; replaying stored states
+    through such a prior (fine-tuning's replay) would feed it a history that is not theirs.
     """
 
     horizon: int
@@ -39,6 +42,10 @@ class Prior(Protocol):
 
 def has_log_prob(prior: Prior) -> bool:
     return callable(getattr(prior, "log_prob", None))
+
+
+def has_episode_memory(prior: Prior) -> bool:
+    return bool(getattr(prior, "episode_memory", False))
 
 
 def episode_info(prior: Prior | None) -> dict:

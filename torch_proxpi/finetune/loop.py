@@ -22,7 +22,7 @@ from typing import Callable, Optional, Sequence
 import torch
 from torch import Tensor
 
-from torch_proxpi.contract.prior import Prior
+from torch_proxpi.contract.prior import Prior, has_episode_memory
 from torch_proxpi.contract.task import Env, Scene, Task
 from torch_proxpi.finetune.through_controller import ControllerOutput, ThroughController
 from torch_proxpi.finetune.tuner import Loss, trainable_parameters
@@ -160,6 +160,10 @@ class FineTuneLoop:
                  settings: LoopSettings, evaluate: Optional[Evaluate] = None, directory: Optional[Path] = None,
                  provenance: Optional[dict] = None, config: Optional[dict] = None,
                  first_action: Optional[Callable[[Tensor, Scene], Tensor]] = None):
+        if settings.replay_steps and has_episode_memory(prior):
+            raise ValueError(f"finetune replay_steps={settings.replay_steps}: {type(prior).__name__} remembers its "
+                             f"episode (an observation history or a carried plan), so a stored state replayed alone "
+                             f"is not the input it saw; set replay_steps=0")
         self.task, self.prior, self.loss, self.optimizer = task, prior, loss, optimizer
         self.worlds, self.settings, self.evaluate = worlds, settings, evaluate
         self.directory = Path(directory) if directory is not None else None
