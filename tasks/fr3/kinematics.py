@@ -100,10 +100,11 @@ class SerialProduct:
         x, y, z = axes.unbind(-1)
         K = torch.stack((zeros, -z, y, z, zeros, -x, -y, x, zeros), dim=-1).view(-1, 3, 3)
         self.cross, self.cross_squared = K, K @ K
+        self.identity = torch.eye(3, dtype=chain.dtype, device=chain.device)
 
     def __call__(self, q: Tensor) -> Tensor:
         sin, cos = torch.sin(q)[..., None, None], torch.cos(q)[..., None, None]
-        rotation = torch.eye(3, dtype=q.dtype, device=q.device) + sin * self.cross + (1 - cos) * self.cross_squared
+        rotation = self.identity + sin * self.cross + (1 - cos) * self.cross_squared
         joint = torch.zeros(*q.shape, 4, 4, dtype=q.dtype, device=q.device)
         joint[..., :3, :3] = rotation
         joint[..., 3, 3] = 1.0
