@@ -46,8 +46,20 @@ def test_the_adaptive_scheme_records_the_weight_it_used_per_update(tmp_path):
         alpha_t = diagnostics["alpha_t"]
     assert alpha_t.shape == (30, 2) and np.all((alpha_t > 0) & (alpha_t <= record["alpha"]))
     assert record["alpha_t"] == {"median": pytest.approx(float(np.median(alpha_t))),
-                                 "min": pytest.approx(float(alpha_t.min())), "max": pytest.approx(float(alpha_t.max()))}
+                                 "min": pytest.approx(float(alpha_t.min())), "max": pytest.approx(float(alpha_t.max())),
+                                 "per_seed_median": pytest.approx(np.median(alpha_t, axis=0).tolist())}
     assert record["stopped"] is None and record["steps_run"] == 30
+
+
+def test_a_mixture_records_the_weight_on_its_prior_half_per_update(tmp_path):
+    out = tmp_path / "run"
+    done = app("task=nav2d", "scheme=mixture", *SHORT, f"hydra.run.dir={out}")
+    assert done.returncode == 0, done.stderr
+    record = json.loads((out / "results.json").read_text())
+    with np.load(out / "diagnostics.npz") as diagnostics:
+        share = diagnostics["prior_share"]
+    assert share.shape == (30, 2) and np.all((share >= 0) & (share <= 1 + 1e-6))
+    assert record["prior_share"]["per_seed_median"] == pytest.approx(np.median(share, axis=0).tolist())
 
 
 def test_results_carry_their_provenance(tmp_path):

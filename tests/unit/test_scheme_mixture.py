@@ -76,3 +76,17 @@ def test_mixture_elite_never_picks_an_invalid_sample():
     U_next, info = ctrl.improve(cost, U, prior=U_p, generator=torch.Generator().manual_seed(3))
     assert (info["weights"][:, :3] == 0).all() and ((info["weights"] > 0).sum(dim=1) == 4).all()
     assert torch.isfinite(U_next).all()
+
+
+@pytest.mark.parametrize("scheme", [schemes.Mixture(), schemes.MixtureElite()], ids=lambda s: type(s).__name__)
+def test_each_update_records_the_weight_its_prior_half_carried(scheme):
+    K = 7  # ceil(7/2) = 4 samples at the nominal, 3 at the prior
+    U, U_p, _ = problem(K)
+    ctrl = MPPI(horizon=T, action_dim=NU, num_samples=K, sigma=0.5, temperature=0.5, scheme=scheme, dtype=DT)
+    _, info = ctrl.improve(lambda V: (V - U_p[:, None]).square().sum(dim=(-2, -1)), U, prior=U_p,
+                           generator=torch.Generator().manual_seed(4))
+    share = scheme.update_statistics()["prior_share"]
+    assert share.shape == (B,) and torch.allclose(share, info["weights"][:, 4:].sum(dim=1))
+    assert share.min() > 0.999  # the cost's minimum is the prior: its half takes the weight
+    scheme.reset()
+    assert scheme.update_statistics() == {}

@@ -5,8 +5,11 @@ from typing import Optional
 
 import numpy as np
 
+# What a scheme records at each update (Scheme.update_statistics): an adaptive scheme's alpha_t, a mixture's
+# prior_share (the weight on its prior-centred half).
+SCHEME_STATISTICS = ("alpha_t", "prior_share")
 # The log's arrays laid out [N replans, B seeds]; every other array has the seeds first.
-REPLAN_MAJOR = ("ess_over_k", "task_ess_over_k", "nominal_cost", "prior_cost", "alpha_t")
+REPLAN_MAJOR = ("ess_over_k", "task_ess_over_k", "nominal_cost", "prior_cost", *SCHEME_STATISTICS)
 
 
 def reset_fraction(prior_cost: Optional[np.ndarray], nominal_cost: Optional[np.ndarray]) -> Optional[float]:
@@ -29,12 +32,13 @@ def episode_statistics(arrays: dict[str, np.ndarray]) -> dict:
             "ess_over_k_median": own[1] if own else None, "ess_over_k_quartiles": own,
             "task_ess_over_k_quartiles": ess_quartiles(arrays.get("task_ess_over_k")),
             "reset_fraction": reset_fraction(arrays.get("prior_cost"), arrays.get("nominal_cost")),
-            **({"alpha_t": value_range(arrays["alpha_t"])} if "alpha_t" in arrays else {})}
+            **{key: value_range(arrays[key]) for key in SCHEME_STATISTICS if key in arrays}}
 
 
 def value_range(values: np.ndarray) -> dict:
-    """Median, min and max over every replan and seed (alpha_t: the weight an adaptive scheme used)."""
-    return {"median": float(np.median(values)), "min": float(np.min(values)), "max": float(np.max(values))}
+    """Median, min and max over every replan [N] and seed [B], and each seed's median over its replans."""
+    return {"median": float(np.median(values)), "min": float(np.min(values)), "max": float(np.max(values)),
+            "per_seed_median": np.median(values, axis=0).tolist()}
 
 
 def throughput(control_steps: int, wall_s: float, controller_s: float) -> dict:
