@@ -4,20 +4,24 @@ planning model ranks the samples as the plant's 0.002 s physics would.
 
     python benchmarks/bench_fr3_replan.py [--repeats 50] [--threads 2] [--timesteps 0.002 0.005 0.01 0.02]
 
-Per planning timestep: ms per replan of bare mujoco.rollout, of the planning model (rollout plus
-conversions), of the whole replan as the app runs it (under no_grad: prior, sampling, rollout, cost,
-weights, shift), the share of the replan spent outside MuJoCo, and replans per second. Then where the
-time outside MuJoCo goes: the model's conversions (model - bare), the flow prior's Euler steps, the
-task cost on the predictions, and the controller's own sampling, weights and update (an update on
-costs already computed). Then the Spearman rank correlation between the sample costs under that
-timestep and under 0.002 s, over the same samples (1 = the same ranking).
+Per planning timestep: ms per replan of bare mujoco.rollout (the very call the planning model makes), of
+the planning model (rollout plus conversions), and of the whole replan as the app runs it (under no_grad:
+prior, sampling, rollout, cost, weights, shift), twice: with the prior queried first ("prior first") and
+with it queried in a worker thread beside the sample rollout ("beside", what the app does for ProxPI);
+the share of each spent outside MuJoCo, and replans per second. Then where the time outside MuJoCo
+goes: the model's conversions (model - bare), the flow prior's Euler steps, the task cost on the
+predictions, and the controller's own sampling, weights and update (an update on costs already
+computed). All of one timestep's timings are taken in turn, one call of each per round, so that a
+shared machine's load falls on them alike; the load average is printed with them. Then the Spearman
+rank correlation between the sample costs under that timestep and under 0.002 s, over the same samples
+(1 = the same ranking).
 
     --compile: the controller and the cost through torch.compile (controller.compile=true)
 """
 from __future__ import annotations
 
 import argparse
-import time
+import os
 
 import mujoco
 import numpy as np
@@ -25,13 +29,10 @@ import torch
 
 from torch_proxpi import MPPI, schemes
 from torch_proxpi.app.runner import TaskCost
+from torch_proxpi.prior_plan import PriorQuery
 from torch_proxpi.priors.flow_matching.prior import load_flow_prior
 from torch_proxpi.priors.flow_matching.task_config import fr3_task
-from timing import median_seconds as _median_seconds
-
-
-def median_seconds(fn, repeats: int) -> float:
-    return _median_seconds(fn, repeats, warmup=3)
+from timing import interleaved_medians
 
 
 def ranks(x: np.ndarray) -> np.ndarray:
@@ -55,8 +56,9 @@ def main() -> None:
     reference, costs = None, {}
     print(f"FR3 obstacle, OOD seed {args.seed}, K=32, T=20, {args.threads} rollout threads, torch 1 thread, "
           f"mujoco {mujoco.__version__}")
-    header = (f"{'planning dt':>11}{'substeps':>9}{'bare ms':>9}{'model ms':>9}{'update ms':>10}{'outside %':>10}"
-              f"{'replans/s':>10} | outside MuJoCo, ms: {'convert':>7}{'prior':>7}{'cost':>7}{'sampling+weights':>17}")
+    header = (f"{'planning dt':>11}{'substeps':>9}{'bare ms':>9}{'model ms':>9}{'update ms: prior first':>23}"
+              f"{'beside':>8}{'outside %: prior first':>23}{'beside':>8}{'replans/s':>10} | outside MuJoCo, ms: "
+              f"{'convert':>7}{'prior':>7}{'cost':>7}{'sampling+weights':>17}{'load':>6}")
     print(header)
     for dt in args.timesteps:
         task, config = fr3_task([f"task.planning.timestep={dt}"])
@@ -76,27 +78,35 @@ def main() -> None:
                                torch.Generator().manual_seed(1))[1]["samples"]
         physics = np.repeat(state.double().numpy(), d["K"], axis=0)
         controls = np.repeat(samples[0].double().numpy(), model.substeps, axis=1)
+        if model.sensors:  # the model's one more physics step, which reads the last boundary's sensors
+            controls = np.concatenate((controls, controls[:, -1:]), axis=1)
         models = [model.models[0]] * d["K"]
-        bare = median_seconds(lambda: model._pool.rollout(models, model._datas, physics, controls), args.repeats)
-        through_model = median_seconds(lambda: model.rollout(state, samples), args.repeats)
 
-        def replan():
+        def replan(beside: bool):
             ctrl.nominal = task.initial_nominal(state, d["T"])
-            ctrl(state, prior=prior(state, env.scene))
+            ctrl(state, prior=PriorQuery(prior, state, env.scene) if beside else prior(state, env.scene))
 
         with torch.no_grad():  # as the app's runner: no autograd graph on the control path
-            update = median_seconds(replan, args.repeats)
             plan = prior(state, env.scene)
             predicted = model.rollout(state, samples)
             scores = cost.cost(state, predicted, samples, env.scene)
-            prior_s = median_seconds(lambda: prior(state, env.scene), args.repeats)
-            cost_s = median_seconds(lambda: cost.cost(state, predicted, samples, env.scene), args.repeats)
-            controller_s = median_seconds(lambda: ctrl.improve(lambda v: scores, ctrl.nominal, plan,
-                                                               ctrl.generators), args.repeats)
-        outside = 1 - bare / update
-        print(f"{dt:>11.3f}{model.substeps:>9d}{1e3 * bare:>9.1f}{1e3 * through_model:>9.1f}{1e3 * update:>10.1f}"
-              f"{100 * outside:>10.1f}{1 / update:>10.1f} | {'':>19}{1e3 * (through_model - bare):>7.2f}"
-              f"{1e3 * prior_s:>7.2f}{1e3 * cost_s:>7.2f}{1e3 * controller_s:>17.2f}")
+            load = os.getloadavg()[0]
+            t = interleaved_medians({
+                "bare": lambda: model._pool.rollout(models, model._datas, physics, controls),
+                "model": lambda: model.rollout(state, samples),
+                "first": lambda: replan(beside=False),
+                "beside": lambda: replan(beside=True),
+                "prior": lambda: prior(state, env.scene),
+                "cost": lambda: cost.cost(state, predicted, samples, env.scene),
+                "controller": lambda: ctrl.improve(lambda v: scores, ctrl.nominal, plan, ctrl.generators),
+            }, args.repeats, warmup=3)
+            load = (load + os.getloadavg()[0]) / 2
+        ms = {k: 1e3 * v for k, v in t.items()}
+        print(f"{dt:>11.3f}{model.substeps:>9d}{ms['bare']:>9.1f}{ms['model']:>9.1f}{ms['first']:>23.1f}"
+              f"{ms['beside']:>8.1f}{100 * (1 - t['bare'] / t['first']):>23.1f}"
+              f"{100 * (1 - t['bare'] / t['beside']):>8.1f}{1 / t['beside']:>10.1f} | {'':>19}"
+              f"{ms['model'] - ms['bare']:>7.2f}{ms['prior']:>7.2f}{ms['cost']:>7.2f}{ms['controller']:>17.2f}"
+              f"{load:>6.1f}")
         # the same 32 x 8 sample sets scored under every timestep
         if reference is None:
             generator = torch.Generator().manual_seed(2)

@@ -83,6 +83,7 @@ class InterpolatedPrior(nn.Module):
         if not 0.0 <= rho <= 1.0:
             raise ValueError(f"rho must be in [0, 1], got {rho}")
         self.reference, self.learned, self.rho = reference, learned, float(rho)
+        self.uses_planning_model = self.rho < 1.0  # the reference MPPI scores on the run's planning model
         self.horizon, self.action_dim = learned.horizon, learned.action_dim
         self.source_files = learned.source_files
 

@@ -17,7 +17,7 @@ import torch
 from torch import Tensor, nn
 
 from torch_proxpi.shift import shift_nominal
-from torch_proxpi.contract.prior import Prior, episode_info, has_episode_memory
+from torch_proxpi.contract.prior import Prior, episode_info, has_episode_memory, uses_planning_model
 from torch_proxpi.contract.task import Scene
 
 
@@ -38,6 +38,7 @@ class RequeriedPrior(nn.Module):
         self.horizon, self.action_dim = prior.horizon, prior.action_dim
         self.source_files = tuple(prior.source_files)
         self.episode_memory = self.requery_every > 1 or has_episode_memory(prior)  # it carries the last plan
+        self.uses_planning_model = uses_planning_model(prior)
         self._plan: Tensor | None = None
         self._age: Tensor | None = None  # [B] control steps since each problem's plan was queried
         self.queries = 0  # calls of the wrapped prior since reset

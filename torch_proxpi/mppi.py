@@ -9,8 +9,9 @@ from typing import Callable, Optional, Sequence, Union
 import torch
 from torch import Tensor, nn
 
+from torch_proxpi.beside import run_beside
 from torch_proxpi.noise import Generators, make_noise
-from torch_proxpi.prior_plan import PriorPlan
+from torch_proxpi.prior_plan import PriorPlan, PriorQuery
 from torch_proxpi.schemes import Scheme, Vanilla
 from torch_proxpi.shift import shift_nominal
 from torch_proxpi.validation import check_positive, check_tensor
@@ -18,7 +19,7 @@ from torch_proxpi.weights import effective_sample_size
 
 CostFn = Callable[[Tensor], Tensor]  # V [B, K, T, nu] -> S [B, K]
 RolloutCost = Callable[[Tensor, Tensor], Tensor]  # (state [B, ...], V [B, K, T, nu]) -> S [B, K]
-Prior = Union[None, Tensor, PriorPlan]
+Prior = Union[None, Tensor, PriorPlan, PriorQuery]
 
 
 class MPPI(nn.Module):
@@ -101,22 +102,34 @@ class MPPI(nn.Module):
                 generator: Generators = None) -> tuple[Tensor, dict]:
         """One MPPI update of ``nominal [B, T, nu]``.
 
-        prior: U_p [B, T, nu] or a PriorPlan (Residual-MPPI needs its log_prob); ignored by Vanilla.
+        prior: U_p [B, T, nu] or a PriorPlan (Residual-MPPI needs its log_prob); ignored by Vanilla. Or a
+            PriorQuery, the prior not yet queried: where the scheme reads the prior only after the cost
+            (``Scheme.proposal_reads_prior`` False: ProxPI), the query runs in a worker thread beside
+            ``cost_fn``, else before the samples are drawn; the result is the same either way. The two
+            must then be safe to run at once (a prior that rolls out on the same planning model is not).
         generator: one torch.Generator for the batch, or one per problem (B of them).
         Returns U_next [B, T, nu] and info with "ess" [B], "weights" [B, K], "costs" [B, K]
-        (task cost), "objective" [B, K] (the scheme's S'), "samples" V, "all_invalid" [B].
+        (task cost), "objective" [B, K] (the scheme's S'), "samples" V, "all_invalid" [B], "prior" (the
+        PriorPlan the update used, None without one).
         """
         batch = self._check_nominal(nominal)
-        plan = self._check_prior(prior, batch)
+        query = prior if isinstance(prior, PriorQuery) else None
+        if query is not None and self.scheme.proposal_reads_prior:
+            query, prior = None, prior()
+        plan = None if query is not None else self._check_prior(prior, batch)
         noise = self.noise.sample(batch, self.num_samples, self.horizon, self.action_dim,
                                   generator, self.sigma.dtype, self.sigma.device)
         samples = self._propose(self.scheme, nominal, plan, noise, self.sigma, self.action_low, self.action_high)
-        costs = cost_fn(samples)
+        if query is None:
+            costs = cost_fn(samples)
+        else:
+            answer, costs = run_beside(query, lambda: cost_fn(samples))
+            plan = self._check_prior(answer, batch)
         if not isinstance(costs, Tensor) or tuple(costs.shape) != (batch, self.num_samples):
             got = tuple(costs.shape) if isinstance(costs, Tensor) else type(costs).__name__
             raise ValueError(f"cost_fn returned {got}, expected a tensor of shape {(batch, self.num_samples)}")
         improved, info = self._finish(self.scheme, nominal, plan, samples, costs, self.temperature)
-        info["costs"], info["samples"] = costs, samples
+        info["costs"], info["samples"], info["prior"] = costs, samples, plan
         return improved, info
 
     # ------------------------------------------------------------------ closed loop

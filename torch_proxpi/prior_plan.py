@@ -23,6 +23,23 @@ class PriorPlan:
     log_prob: Optional[Callable[[Tensor], Tensor]] = None
 
 
+@dataclass(frozen=True)
+class PriorQuery:
+    """The prior's plan from ``state``, not yet computed: ``MPPI.improve`` runs it where its scheme allows,
+    beside the sample rollout when the scheme reads the prior only in its cost (ProxPI).
+
+    with_log_prob: the plan carries the prior's likelihood (the scheme needs one).
+    """
+
+    prior: Prior
+    state: Tensor
+    scene: Scene
+    with_log_prob: bool = False
+
+    def __call__(self) -> PriorPlan:
+        return plan_of(self.prior, self.state, self.scene, self.with_log_prob)
+
+
 def plan_of(prior: Prior, state: Tensor, scene: Scene, with_log_prob: bool) -> PriorPlan:
     """The prior's plan from the current state; with its likelihood when the scheme needs one."""
     actions = prior(state, scene)

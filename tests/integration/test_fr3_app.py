@@ -5,7 +5,11 @@ import subprocess
 import sys
 
 import pytest
+import torch
 
+from torch_proxpi import MPPI, schemes
+from torch_proxpi.app.runner import TaskCost
+from torch_proxpi.prior_plan import PriorQuery
 from torch_proxpi.priors.flow_matching.evaluate import prior_alone
 from torch_proxpi.priors.flow_matching.prior import load_flow_prior
 from torch_proxpi.priors.flow_matching.task_config import fr3_task
@@ -68,3 +72,31 @@ def test_prior_alone_collides_with_the_sphere_across_its_reach(task_and_prior):
     task, prior = task_and_prior
     result = prior_alone(task, prior, [0, 1, 2], ood=True)
     assert all(result["collided"]) and max(result["progress"]) == 0.0
+
+
+def test_the_flow_prior_queried_beside_the_mujoco_rollout_gives_the_sequential_replans(task_and_prior):
+    task, prior = task_and_prior
+    d = task.controller_defaults
+    low, high = task.action_bounds()
+    actions = {}
+    for beside in (False, True):
+        env = task.make_env([0, 1], ood=True)
+        model = task.make_planning_model(env, "mujoco", threads=2)
+        cost = TaskCost(task, model, env.scene)
+        ctrl = MPPI(horizon=d["T"], action_dim=7, num_samples=d["K"], sigma=d["sigma"], temperature=d["lam"],
+                    scheme=schemes.ProxPI(alpha=d["alpha"]), noise=d["noise"], action_low=low, action_high=high,
+                    rollout_cost=cost)
+        state = env.reset()
+        ctrl.reset(2, seeds=[0, 1], nominal=task.initial_nominal(state, d["T"]))
+        prior.reset(2, [0, 1])
+        taken = []
+        with torch.no_grad():
+            for _ in range(5):
+                plan = PriorQuery(prior, state, env.scene) if beside else prior(state, env.scene)
+                action, _ = ctrl(state, prior=plan)
+                taken.append(action)
+                state = env.step(action)
+        actions[beside] = torch.stack(taken)
+        model.close()
+        env.close()
+    assert torch.equal(actions[False], actions[True])

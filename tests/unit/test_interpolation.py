@@ -4,7 +4,9 @@ import torch
 from torch import nn
 
 from torch_proxpi import MPPI
+from torch_proxpi.contract.prior import uses_planning_model
 from torch_proxpi.priors.interpolation import InterpolatedPrior, ReferencePlanner
+from torch_proxpi.priors.requery import RequeriedPrior
 from torch_proxpi.shift import shift_nominal
 
 T, NU = 4, 2
@@ -52,6 +54,14 @@ def test_an_endpoint_of_zero_weight_is_not_computed():
     assert torch.equal(only_learned.reference.controller.nominal, torch.zeros(2, T, NU))  # no reference replan
     InterpolatedPrior(reference(), learned, 0.0)(state, None)
     assert learned.calls == 1
+
+
+@pytest.mark.parametrize("rho, uses", [(0.0, True), (0.3, True), (1.0, False)])
+def test_a_reference_that_runs_rolls_out_on_the_planning_model(rho, uses):
+    # The runner then queries it before the controller's rollout, never beside it.
+    prior = InterpolatedPrior(reference(), ConstantPrior(), rho)
+    assert uses_planning_model(prior) is uses and not uses_planning_model(ConstantPrior())
+    assert uses_planning_model(RequeriedPrior(prior, 3)) is uses
 
 
 def test_the_carried_reference_carries_its_plan_to_the_next_replan():

@@ -16,10 +16,10 @@ from torch import Tensor
 from tqdm import tqdm
 
 from torch_proxpi.app.statistics import ess_quartiles, reset_fraction
-from torch_proxpi.contract.prior import Prior
+from torch_proxpi.contract.prior import Prior, uses_planning_model
 from torch_proxpi.contract.task import Env, EpisodeStopped, PlanningModel, Scene, Task
 from torch_proxpi.mppi import MPPI
-from torch_proxpi.prior_plan import plan_of
+from torch_proxpi.prior_plan import PriorQuery
 from torch_proxpi.weights import effective_sample_size, softmax_weights
 
 
@@ -64,18 +64,18 @@ class Diagnostics:
         self.prior_cost: list[Tensor] = []
         self.task_ess: list[Tensor] = []
 
-    def before_update(self, state: Tensor, nominal: Tensor, prior: Optional[Tensor]) -> None:
-        candidates = [nominal] + ([prior] if prior is not None else [])
+    def record(self, state: Tensor, carried: Tensor, info: dict, scored_task_cost: bool) -> None:
+        """One replan's: carried, the nominal it started from; info, the controller's (its prior plan, samples)."""
+        plan = info["prior"]
+        candidates = [carried] + ([plan.actions] if plan is not None else [])
         costs = self.task_cost(state, torch.stack(candidates, dim=1))
         self.nominal_cost.append(costs[:, 0])
-        if prior is not None:
+        if plan is not None:
             self.prior_cost.append(costs[:, 1])
-
-    def after_update(self, state: Tensor, info: dict, scored_task_cost: bool) -> None:
         # info["costs"] is the task cost, unless the scheme scored a residual cost.
-        costs = info["costs"] if scored_task_cost else self.task_cost(state, info["samples"])
-        weights, _ = softmax_weights(costs, self.common_temperature)
-        self.task_ess.append(effective_sample_size(weights) / costs.shape[1])
+        sample_costs = info["costs"] if scored_task_cost else self.task_cost(state, info["samples"])
+        weights, _ = softmax_weights(sample_costs, self.common_temperature)
+        self.task_ess.append(effective_sample_size(weights) / sample_costs.shape[1])
 
 
 @dataclass
@@ -132,23 +132,19 @@ def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior],
     if prior is not None:
         prior.reset(env.batch_size, seeds)
     ess, scheme_statistics, stopped = [], {}, None
+    beside_forbidden = prior is not None and uses_planning_model(prior)
     clock = {"controller": 0.0, "diagnostics": 0.0, "plant": 0.0}
     with torch.no_grad():
         for _ in tqdm(range(steps), desc=name, disable=not show_progress, leave=False):
             scene = env.scene.to(device, dtype)  # the prior and the cost run beside the controller, on its device
             control_cost.scene = scene
+            carried = controller.nominal
             start = time.perf_counter()
-            plan = plan_of(prior, state, scene, controller.scheme.needs_log_prob) if prior is not None else None
-            prior_time = time.perf_counter() - start
-            if diagnostics is not None:
-                start = time.perf_counter()
-                with env.off_control_path():
-                    diagnostics.task_cost.scene = scene
-                    diagnostics.before_update(state, controller.nominal, plan.actions if plan is not None else None)
-                clock["diagnostics"] += time.perf_counter() - start
-            start = time.perf_counter()
-            action, info = controller(state, prior=plan)
-            clock["controller"] += prior_time + time.perf_counter() - start
+            query = PriorQuery(prior, state, scene, controller.scheme.needs_log_prob) if prior is not None else None
+            # The controller runs the query beside its sample rollout where its scheme allows, unless the
+            # prior itself rolls out on the planning model (then first).
+            action, info = controller(state, prior=query() if beside_forbidden else query)
+            clock["controller"] += time.perf_counter() - start
             # A scheme that executes one candidate forms no importance weights: its ESS is n/a.
             ess.append(info["ess"] / controller.num_samples if controller.scheme.forms_softmax_weights
                        else torch.full_like(info["ess"], float("nan")))
@@ -157,7 +153,8 @@ def run_episodes(env: Env, task: Task, controller: MPPI, prior: Optional[Prior],
             if diagnostics is not None:
                 start = time.perf_counter()
                 with env.off_control_path():
-                    diagnostics.after_update(state, info, scored_task_cost=not controller.scheme.uses_residual_cost)
+                    diagnostics.task_cost.scene = scene
+                    diagnostics.record(state, carried, info, scored_task_cost=not controller.scheme.uses_residual_cost)
                 clock["diagnostics"] += time.perf_counter() - start
             start = time.perf_counter()
             try:

@@ -27,6 +27,9 @@ class Prior(Protocol):
     episode_memory (optional, False when absent): True where a call's output depends on the episode so far
     (an observation history, a carried plan) and not on (state, scene) alone; replaying stored states
     through such a prior (fine-tuning's replay) would feed it a history that is not theirs.
+    uses_planning_model (optional, False when absent): True where a call rolls out on the run's planning model
+    (the interpolation's reference MPPI). The runner then queries it before the controller's rollout, never
+    beside it (a planning model's threads and buffers serve one rollout at a time).
     """
 
     horizon: int
@@ -46,6 +49,10 @@ def has_log_prob(prior: Prior) -> bool:
 
 def has_episode_memory(prior: Prior) -> bool:
     return bool(getattr(prior, "episode_memory", False))
+
+
+def uses_planning_model(prior: Prior) -> bool:
+    return bool(getattr(prior, "uses_planning_model", False))
 
 
 def episode_info(prior: Prior | None) -> dict:

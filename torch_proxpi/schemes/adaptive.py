@@ -60,6 +60,8 @@ class AdaptiveProxPI(Scheme):
     which hands the full S' back as ``Update.objective``; :meth:`objective` passes the task cost through.
     """
 
+    proposal_reads_prior = False
+
     def __init__(self, alpha: float = 1.0, tolerance: Optional[float] = None):
         super().__init__()
         self.alpha = check_non_negative("alpha", alpha)

@@ -41,6 +41,9 @@ class Scheme(nn.Module):
     needs_log_prob: bool = False
     #: the runner scores samples with the task's residual cost instead of its full cost
     uses_residual_cost: bool = False
+    #: propose() reads the prior (samples around it); False lets the controller query the prior beside
+    #: the sample rollout, since the prior enters only after the cost (MPPI.improve with a PriorQuery)
+    proposal_reads_prior: bool = True
     #: the update is a softmax-weighted mean, so info["ess"] measures it; False (GPC-CEM executes
     #: its best candidate: one-hot weights, ESS 1 by construction) means a report shows n/a
     forms_softmax_weights: bool = True

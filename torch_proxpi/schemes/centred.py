@@ -14,6 +14,7 @@ class Vanilla(Scheme):
     """MPPI without a prior: centred on its own nominal, task cost only."""
 
     uses_prior = False
+    proposal_reads_prior = False
 
 
 class WarmStart(Scheme):
@@ -45,6 +46,8 @@ class ProxPI(Scheme):
 
     alpha = 0 is vanilla MPPI exactly. Gradients flow from the update back to U_p.
     """
+
+    proposal_reads_prior = False
 
     def __init__(self, alpha: float = 1.0):
         super().__init__()
