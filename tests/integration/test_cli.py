@@ -37,29 +37,30 @@ def test_a_run_writes_results_and_diagnostics(tmp_path):
         assert diagnostics["outline"].shape == (2, 5, 2) and diagnostics["collision_step"].shape == (2,)
 
 
-def test_the_adaptive_scheme_records_the_weight_it_used_per_update(tmp_path):
+def scheme_statistic(tmp_path, scheme, key):
+    """A short nav2d run of ``scheme``: its results.json and the [N replans, B seeds] array ``key`` it recorded."""
     out = tmp_path / "run"
-    done = app("task=nav2d", "scheme=proxpi_adaptive", *SHORT, f"hydra.run.dir={out}")
+    done = app("task=nav2d", f"scheme={scheme}", *SHORT, f"hydra.run.dir={out}")
     assert done.returncode == 0, done.stderr
     record = json.loads((out / "results.json").read_text())
     with np.load(out / "diagnostics.npz") as diagnostics:
-        alpha_t = diagnostics["alpha_t"]
-    assert alpha_t.shape == (30, 2) and np.all((alpha_t > 0) & (alpha_t <= record["alpha"]))
-    assert record["alpha_t"] == {"median": pytest.approx(float(np.median(alpha_t))),
-                                 "min": pytest.approx(float(alpha_t.min())), "max": pytest.approx(float(alpha_t.max())),
-                                 "per_seed_median": pytest.approx(np.median(alpha_t, axis=0).tolist())}
+        values = diagnostics[key]
+    assert values.shape == (30, 2)
+    assert record[key] == {"median": pytest.approx(float(np.median(values))),
+                           "min": pytest.approx(float(values.min())), "max": pytest.approx(float(values.max())),
+                           "per_seed_median": pytest.approx(np.median(values, axis=0).tolist())}
+    return record, values
+
+
+def test_the_adaptive_scheme_records_the_weight_it_used_per_update(tmp_path):
+    record, alpha_t = scheme_statistic(tmp_path, "proxpi_adaptive", "alpha_t")
+    assert np.all((alpha_t > 0) & (alpha_t <= record["alpha"]))
     assert record["stopped"] is None and record["steps_run"] == 30
 
 
 def test_a_mixture_records_the_weight_on_its_prior_half_per_update(tmp_path):
-    out = tmp_path / "run"
-    done = app("task=nav2d", "scheme=mixture", *SHORT, f"hydra.run.dir={out}")
-    assert done.returncode == 0, done.stderr
-    record = json.loads((out / "results.json").read_text())
-    with np.load(out / "diagnostics.npz") as diagnostics:
-        share = diagnostics["prior_share"]
-    assert share.shape == (30, 2) and np.all((share >= 0) & (share <= 1 + 1e-6))
-    assert record["prior_share"]["per_seed_median"] == pytest.approx(np.median(share, axis=0).tolist())
+    _, share = scheme_statistic(tmp_path, "mixture", "prior_share")
+    assert np.all((share >= 0) & (share <= 1 + 1e-6)) and 0 < np.median(share) < 1
 
 
 def test_results_carry_their_provenance(tmp_path):
