@@ -16,6 +16,14 @@
 #     iteration, 0.08 -> 0.33 -> 0.49 (3 iterations, ID 1.0 -> 0.33 after the first); at lr 3e-4 0.03 (ID 0.25) after
 #     2; distill_actions with the controller executing (behaviour cloning) 0.35, 0.24, 0.26 after 2, 4, 6; with
 #     prior_executes 0.5 but no replay 0.26, 0.27 after 2, 4. Replay of the aggregated dataset is what made it learn.
+#   python -m torch_proxpi +experiment=finetune task=fr3_switch seeds=8 finetune.confirm_seeds=8 finetune.iterations=4 \
+#       finetune.replay_steps=100 'finetune.compare=[]' threads=1
+#     (the ACT prior, target-blind, taught the switched target). Measured 2026-12-22, 2 shared cores (load 3-4): held-out
+#     start postures 1000-1007, prior alone on the new target 0.391 -> 0.963 (0.919 after 2 iterations), on its old
+#     target 0.999 -> 0.167 (it takes no target input, so it can keep only one); tuning seeds 0.197 -> 0.954. ProxPI
+#     with the tuned prior 0.971 -> 0.971 on the new target. Through fr3_switch itself (the switch mid-episode, 1000-1007):
+#     ProxPI with the tuned prior at K=8 0.913 +- 0.017, with the original at K=32 0.967 +- 0.010. Train 104-116 s per
+#     iteration, 27 min wall in all (evaluations 110-193 s each, the K comparison 287 s).
 # results.json: finetune.prior_alone_{id,ood}_{before,after} (held-out seeds confirm_seed..), finetune.tune (tuning
 # seeds), finetune.before / finetune.after (every score), finetune.curve; learning_curve.csv and checkpoint.pt in the
 # run's folder (an interrupted run resumes from it); finetune.png/.pdf from python -m torch_proxpi.report.
