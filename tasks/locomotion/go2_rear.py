@@ -141,9 +141,11 @@ class Go2RearTask(LocomotionTask):
         for foot in FEET:
             spec.add_sensor(name=f"{SENSOR_PREFIX}foot_{foot}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
                             objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=foot)
+        # XBODY: the body frame's origin, the joint (mjOBJ_BODY would read the body's centre of mass, mid-shin,
+        # which stays 5 cm up while the knee itself is on the floor: the cost would not see the kneel it counts).
         for body in LOW_JOINT_BODIES:
             spec.add_sensor(name=f"{SENSOR_PREFIX}{body}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
-                            objtype=mujoco.mjtObj.mjOBJ_BODY, objname=body)
+                            objtype=mujoco.mjtObj.mjOBJ_XBODY, objname=body)
         base = spec.body(self.robot.base_body)
         for i, pos in enumerate(TRUNK_ENDS):
             base.add_site(name=f"{SENSOR_PREFIX}trunk_end{i}", pos=pos)

@@ -6,6 +6,7 @@ import shutil
 import subprocess
 import sys
 
+import mujoco
 import numpy as np
 import pytest
 import torch
@@ -183,3 +184,24 @@ def test_go2_kneeling_is_counted_in_the_record_and_costs_more_than_the_stand():
     with task.make_planning_model(standing, "mujoco") as model:
         costs = task.cost(state, model.rollout(state, actions), actions, standing.scene)[0]
     assert costs[1] > costs[0] + 100.0
+
+
+def test_go2_cost_reads_the_knee_and_hip_joints_the_record_counts_kneels_from():
+    """The fall term's heights are the joints' (body frames), not the bodies' centres of mass: the calf's sits
+    mid-shin, 5 cm up while the knee is on the floor, so a cost reading it would not see the kneel counted."""
+    from torch_proxpi.tasks.locomotion.go2_rear import LOW_JOINT_BODIES
+
+    task = Go2RearTask()
+    env = task.make_env([0])
+    collapse(task, env, 40)
+    model = env.models[0]
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, env.trace().states[0, -1].numpy().astype(np.float64),
+                       mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    mujoco.mj_forward(model, data)
+    sensors = torch.as_tensor(data.sensordata.copy())
+    for body in LOW_JOINT_BODIES:
+        assert np.allclose(task.sensor(sensors, body).numpy(), data.xpos[model.body(body).id], atol=1e-9), body
+    lowest = min(task.sensor(sensors, body)[2].item() for body in LOW_JOINT_BODIES)
+    assert lowest == pytest.approx(task.measure(model, data)["joint_low"].item(), abs=1e-9)
+    assert lowest < task.falls.joint_clearance  # knelt, in the cost as in the record
