@@ -22,9 +22,12 @@ task:
   plant:
     timestep: 0.005      # x 4 per control period: reproduces the policy's standalone behaviour
   planning:
-    timestep: 0.01       # x 2 per control period: ranks samples as the plant physics does, at half the cost
-    cone: pyramidal      # as the G1's: 2.25x faster rollouts than the plant's elliptic cone with impratio 100
-    impratio: 1.0        # (measured here, 128 x 40 steps: 0.82 against 1.85 CPU s); the plant keeps elliptic
+    timestep: 0.01       # x 2 per control period: half the plant's physics steps
+    cone: elliptic       # the plant's contact model. The pyramidal cone with impratio 1 (the G1's) lets the hind
+    impratio: 100.0      # feet slip: replaying an episode's executed targets open loop from plant states, it was
+                         # 25 deg of pitch off the plant after 40 steps (over backwards where the plant held),
+                         # this 1.3 deg (issue 15). It costs 3.0x per rollout (128 x 40 steps, one thread, from
+                         # the stand: 1.10 against 0.36 s, benchmarks/bench_unitree_rollout.py)
   start:
     joint_angle: 0.05    # [rad] each seed offsets every joint uniformly within +-0.05 of the standing pose
   command:

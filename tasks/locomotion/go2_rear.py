@@ -126,7 +126,9 @@ class Go2RearTask(LocomotionTask):
     robot = GO2
     command_type = RearCommand
     cost_type = RearCost
-    default_planning = {"timestep": 0.01, "cone": "pyramidal", "impratio": 1.0}
+    # The plant's contact model at half its physics steps: the pyramidal cone with impratio 1 lets the hind feet slip
+    # in the rear pose (conf/task/go2_rear.yaml).
+    default_planning = {"timestep": 0.01, "cone": "elliptic", "impratio": 100.0}
     default_target_margin = 0.6
 
     def __init__(self, *args: Any, falls: Mapping[str, Any] | FallLimits | None = None, **kwargs: Any):

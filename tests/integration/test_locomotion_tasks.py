@@ -5,11 +5,13 @@ import json
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
 import torch
+import yaml
 
 from torch_proxpi.priors.unitree import load_unitree_prior, policy_dir
 from torch_proxpi.tasks.locomotion import G1SquatTask, Go2RearTask
@@ -152,6 +154,19 @@ def test_go2_targets_may_pass_the_joint_ranges_by_the_margin_in_plant_and_planni
     assert np.allclose(np.abs(plant.actuator_forcerange).max(-1), [23.7, 23.7, 45.43] * 4)
     with pytest.raises(ValueError, match="target_margin"):
         Go2RearTask(target_margin=-0.1)
+
+
+def test_go2_planning_model_keeps_the_plants_elliptic_cone_at_half_its_physics_steps():
+    """Pyramidal cones with impratio 1 let the reared Go2's hind feet slip in the planning model (issue 15)."""
+    conf = yaml.safe_load((Path(__file__).resolve().parents[2] / "conf" / "task" / "go2_rear.yaml").read_text())
+    conf = conf["task"]
+    for task in (Go2RearTask(), Go2RearTask(planning=conf["planning"])):  # the class default and the config
+        env = task.make_env([0])
+        plant, planning = env.models[0], task.compile(env.problems[0], task.planning)
+        assert planning.opt.cone == plant.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        assert planning.opt.impratio == plant.opt.impratio == 100.0
+        assert (planning.opt.timestep, plant.opt.timestep) == (0.01, 0.005)
+        env.close()
 
 
 def collapse(task, env, steps):
