@@ -126,7 +126,9 @@ class Go2RearTask(LocomotionTask):
     robot = GO2
     command_type = RearCommand
     cost_type = RearCost
-    default_planning = {"timestep": 0.01, "cone": "pyramidal", "impratio": 1.0}
+    # The plant's contact model at half its physics steps: the pyramidal cone with impratio 1 lets the hind feet slip
+    # in the rear pose (conf/task/go2_rear.yaml).
+    default_planning = {"timestep": 0.01, "cone": "elliptic", "impratio": 100.0}
     default_target_margin = 0.6
 
     def __init__(self, *args: Any, falls: Mapping[str, Any] | FallLimits | None = None, **kwargs: Any):
@@ -141,9 +143,11 @@ class Go2RearTask(LocomotionTask):
         for foot in FEET:
             spec.add_sensor(name=f"{SENSOR_PREFIX}foot_{foot}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
                             objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=foot)
+        # XBODY: the body frame's origin, the joint (mjOBJ_BODY would read the body's centre of mass, mid-shin,
+        # which stays 5 cm up while the knee itself is on the floor: the cost would not see the kneel it counts).
         for body in LOW_JOINT_BODIES:
             spec.add_sensor(name=f"{SENSOR_PREFIX}{body}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
-                            objtype=mujoco.mjtObj.mjOBJ_BODY, objname=body)
+                            objtype=mujoco.mjtObj.mjOBJ_XBODY, objname=body)
         base = spec.body(self.robot.base_body)
         for i, pos in enumerate(TRUNK_ENDS):
             base.add_site(name=f"{SENSOR_PREFIX}trunk_end{i}", pos=pos)

@@ -5,10 +5,13 @@ import json
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 import torch
+import yaml
 
 from torch_proxpi.priors.unitree import load_unitree_prior, policy_dir
 from torch_proxpi.tasks.locomotion import G1SquatTask, Go2RearTask
@@ -153,6 +156,19 @@ def test_go2_targets_may_pass_the_joint_ranges_by_the_margin_in_plant_and_planni
         Go2RearTask(target_margin=-0.1)
 
 
+def test_go2_planning_model_keeps_the_plants_elliptic_cone_at_half_its_physics_steps():
+    """Pyramidal cones with impratio 1 let the reared Go2's hind feet slip in the planning model (issue 15)."""
+    conf = yaml.safe_load((Path(__file__).resolve().parents[2] / "conf" / "task" / "go2_rear.yaml").read_text())
+    conf = conf["task"]
+    for task in (Go2RearTask(), Go2RearTask(planning=conf["planning"])):  # the class default and the config
+        env = task.make_env([0])
+        plant, planning = env.models[0], task.compile(env.problems[0], task.planning)
+        assert planning.opt.cone == plant.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        assert planning.opt.impratio == plant.opt.impratio == 100.0
+        assert (planning.opt.timestep, plant.opt.timestep) == (0.01, 0.005)
+        env.close()
+
+
 def collapse(task, env, steps):
     """Knees folded and the thighs swung forward: the Go2 sits down on its shins and trunk."""
     target = torch.as_tensor(task._robot.standing_ctrl.copy(), dtype=torch.get_default_dtype())
@@ -183,3 +199,24 @@ def test_go2_kneeling_is_counted_in_the_record_and_costs_more_than_the_stand():
     with task.make_planning_model(standing, "mujoco") as model:
         costs = task.cost(state, model.rollout(state, actions), actions, standing.scene)[0]
     assert costs[1] > costs[0] + 100.0
+
+
+def test_go2_cost_reads_the_knee_and_hip_joints_the_record_counts_kneels_from():
+    """The fall term's heights are the joints' (body frames), not the bodies' centres of mass: the calf's sits
+    mid-shin, 5 cm up while the knee is on the floor, so a cost reading it would not see the kneel counted."""
+    from torch_proxpi.tasks.locomotion.go2_rear import LOW_JOINT_BODIES
+
+    task = Go2RearTask()
+    env = task.make_env([0])
+    collapse(task, env, 40)
+    model = env.models[0]
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, env.trace().states[0, -1].numpy().astype(np.float64),
+                       mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    mujoco.mj_forward(model, data)
+    sensors = torch.as_tensor(data.sensordata.copy())
+    for body in LOW_JOINT_BODIES:
+        assert np.allclose(task.sensor(sensors, body).numpy(), data.xpos[model.body(body).id], atol=1e-9), body
+    lowest = min(task.sensor(sensors, body)[2].item() for body in LOW_JOINT_BODIES)
+    assert lowest == pytest.approx(task.measure(model, data)["joint_low"].item(), abs=1e-9)
+    assert lowest < task.falls.joint_clearance  # knelt, in the cost as in the record
