@@ -6,6 +6,7 @@ releases the GIL for most of its time (``mujoco.rollout``'s C threads, torch ker
 from __future__ import annotations
 
 import threading
+from concurrent.futures import ThreadPoolExecutor, wait
 from typing import Callable, TypeVar
 
 import torch
@@ -13,30 +14,33 @@ import torch
 A = TypeVar("A")
 B = TypeVar("B")
 
+# One long-lived worker: a replan runs thousands of times per episode, so no thread is started per call.
+_WORKER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="torch_proxpi-beside")
+_IN_WORKER = threading.local()
+
 
 def run_beside(background: Callable[[], A], foreground: Callable[[], B]) -> tuple[A, B]:
-    """(background(), foreground()), background in a new thread while foreground runs in this one.
+    """(background(), foreground()), background in the worker thread while foreground runs in this one.
 
     The worker runs under this thread's autograd mode (grad and inference mode are thread-local in torch).
     Both always finish before this returns, so neither outlives the call; an error of either is raised
     then, the foreground's first.
     """
+    if getattr(_IN_WORKER, "active", False):  # a call from inside the worker would wait on itself
+        return background(), foreground()
     grad, inference = torch.is_grad_enabled(), torch.is_inference_mode_enabled()
-    outcome: dict[str, object] = {}
 
-    def work() -> None:
+    def work() -> A:
+        _IN_WORKER.active = True
         try:
             with torch.inference_mode(inference), torch.set_grad_enabled(grad):
-                outcome["value"] = background()
-        except BaseException as error:  # handed to the calling thread, raised there
-            outcome["error"] = error
+                return background()
+        finally:
+            _IN_WORKER.active = False
 
-    worker = threading.Thread(target=work, name="torch_proxpi-beside", daemon=True)
-    worker.start()
+    future = _WORKER.submit(work)
     try:
         value = foreground()
     finally:
-        worker.join()
-    if "error" in outcome:
-        raise outcome["error"]
-    return outcome["value"], value
+        wait([future])
+    return future.result(), value

@@ -172,3 +172,8 @@ def test_run_beside_returns_both_and_raises_either_error():
     with pytest.raises(KeyError, match="foreground"):
         run_beside(lambda: ran.append("background"), lambda: (_ for _ in ()).throw(KeyError("foreground")))
     assert ran == ["background"]
+
+
+def test_run_beside_called_from_its_own_worker_runs_in_turn():
+    # A prior that itself runs an update beside a rollout must not wait on the one worker it occupies.
+    assert run_beside(lambda: run_beside(lambda: 1, lambda: 2), lambda: 3) == ((1, 2), 3)
