@@ -44,6 +44,8 @@ task:
     joint_velocity: 0.003    # per (rad/s)^2, summed over the joints
     fall: 100.0          # per step from a rollout's first kneel or tip on (the limits below): kneeling must cost
                          # more than the height and pitch it wins, for the rest of the horizon
+    crouch: 3000.0       # per m^2 of the lowest knee / hip joint below crouch_clearance, every step: the fall term
+    crouch_clearance: 0.10  # [m] alone left seeds sat back in a crouch with knees 1 cm above its limit (issue 15)
     rear_height: 0.59    # [m] the cost's rear-up height: below the ~0.60 m the hind legs can reach (z_high is 0.65)
     rear_pitch_deg: 75.0 # the cost's rear-up pitch (1.31 rad): where the base reaches 0.594 m with the CoM over
                          # the hind feet; near 90 balance and heading are ill-conditioned

@@ -20,8 +20,11 @@ drift (of the body y-axis, defined at every pitch), base angular and joint speed
 fall term: from a rollout's first kneel (a knee or hip joint, or a trunk end, near the floor) or tip
 on, every later step pays ``cost.fall`` (tasks/locomotion/falls.py). Without it, sitting back on the
 hind shins (base 0.41 m, 85 degrees) removes 90% of the standing cost and every scheme that leaves
-the prior settles there (issue 15). The rear-up cost aims below the ceiling (``cost.rear_height``,
-``cost.rear_pitch_deg``); the metric keeps the command (z_high 0.65 m, 90 degrees).
+the prior settles there (issue 15). The fall term alone leaves a trap just above its limit: a sat-back
+crouch (0.27-0.34 m, 20-45 degrees, knees 0.04-0.05 m up) from which most samples kneel and none rises, so a
+smooth crouch term charges a knee or hip joint for every metre below ``cost.crouch_clearance`` (squared), which
+only a crouch reaches: the knees stay 0.15-0.2 m up standing and reared. The rear-up cost aims below the
+ceiling (``cost.rear_height``, ``cost.rear_pitch_deg``); the metric keeps the command (z_high 0.65 m, 90 degrees).
 
 The decision variable's bounds: PD targets may go ``target_margin`` past the joint ranges (see
 tasks/unitree/model.py::robot_spec): clipped to the range, a knee target cannot hold the hind legs
@@ -110,6 +113,8 @@ class RearCost:
     angular_velocity: float = 0.06  # per (rad/s)^2 of the base
     joint_velocity: float = 0.003  # per (rad/s)^2, summed over the joints
     fall: float = 100.0  # per step, latched from the first kneel or tip of a rollout (0: off)
+    crouch: float = 3000.0  # per m^2 of the lowest knee / hip joint below crouch_clearance, per step (0: off)
+    crouch_clearance: float = 0.10  # [m] knees this low are a crouch: standing and rearing keep them at 0.15-0.2
     rear_height: float | None = 0.59  # [m] None: the command's z_high
     rear_pitch_deg: float | None = 75.0  # None: the command's pitch_deg
 
@@ -119,6 +124,8 @@ class RearCost:
         if self.rear_pitch_deg is not None and not 0 < self.rear_pitch_deg <= 180:
             raise ValueError(f"cost.rear_pitch_deg: expected a nose-up pitch in (0, 180] or None, "
                              f"got {self.rear_pitch_deg}")
+        if not self.crouch_clearance >= 0:
+            raise ValueError(f"cost.crouch_clearance: expected a height in m >= 0, got {self.crouch_clearance}")
 
 
 class Go2RearTask(LocomotionTask):
@@ -188,8 +195,10 @@ class Go2RearTask(LocomotionTask):
                     + w.nose * (nose - target).square().sum(-1)
                     + w.roll * body_axis(quat, 1)[..., 2].square()
                     + w.balance * (self.capture_point(sensors) - support).square().sum(-1))
+        joint_low = torch.stack([self.sensor(sensors, b)[..., 2] for b in LOW_JOINT_BODIES], -1).amin(-1)
+        if w.crouch:
+            per_step = per_step + w.crouch * (w.crouch_clearance - joint_low).clamp(min=0).square()
         if w.fall:
-            joint_low = torch.stack([self.sensor(sensors, b)[..., 2] for b in LOW_JOINT_BODIES], -1).amin(-1)
             trunk_low = torch.stack([self.sensor(sensors, f"trunk_end{i}")[..., 2] for i in range(len(TRUNK_ENDS))],
                                     -1).amin(-1)
             fallen = (knelt(joint_low, trunk_low, self.falls)

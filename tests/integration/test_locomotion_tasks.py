@@ -201,6 +201,22 @@ def test_go2_kneeling_is_counted_in_the_record_and_costs_more_than_the_stand():
     assert costs[1] > costs[0] + 100.0
 
 
+def test_go2_crouch_term_charges_low_knees_and_leaves_the_stand_alone():
+    """The crouch term grows as a knee or hip joint sinks below crouch_clearance, so a sat-back crouch that keeps
+    its knees just above the kneel limit still costs more than a stand or a rear-up, whose knees stay higher."""
+    plain, crouched = Go2RearTask(cost={"crouch": 0.0}), Go2RearTask(cost={"crouch": 3000.0})
+    env = plain.make_env([0])
+    fold = collapse(plain, env, 0)
+    state = env.reset()
+    hold = plain.initial_nominal(state, 30)[:, None]
+    actions = torch.cat([hold, fold[None, None, None].expand_as(hold)], 1)
+    with plain.make_planning_model(env, "mujoco") as model:
+        predicted = model.rollout(state, actions)
+    extra = (crouched.cost(state, predicted, actions, env.scene) - plain.cost(state, predicted, actions, env.scene))[0]
+    assert extra[0].item() == pytest.approx(0.0, abs=1e-9)  # the stand's knees are 0.18 m up
+    assert extra[1].item() > 100.0  # folded, the knees sink towards the floor (about 500 over 30 steps)
+
+
 def test_go2_cost_reads_the_knee_and_hip_joints_the_record_counts_kneels_from():
     """The fall term's heights are the joints' (body frames), not the bodies' centres of mass: the calf's sits
     mid-shin, 5 cm up while the knee is on the floor, so a cost reading it would not see the kneel counted."""

@@ -4,6 +4,7 @@ import math
 import pytest
 import torch
 
+from torch_proxpi.tasks.locomotion.go2_rear import RearCost
 from torch_proxpi.tasks.locomotion.posture import body_axis, commanded_nose, heading
 from torch_proxpi.tasks.locomotion.progress import pitch_progress, rear_progress, stand_progress_go2
 
@@ -76,3 +77,11 @@ def test_bad_trace_shapes_are_named():
         rear_progress(height, quat[..., :3], LEVEL, torch.tensor([PITCH]), Z_LOW, Z_HIGH, PITCH)
     with pytest.raises(ValueError, match=r"height: expected shape \[B, N, ...\] with N >= 1 steps"):
         rear_progress(height[:, :0], quat[:, :0], LEVEL, torch.tensor([PITCH]), Z_LOW, Z_HIGH, PITCH)
+
+
+@pytest.mark.parametrize("bad, message", [({"crouch_clearance": -0.1}, "cost.crouch_clearance: expected a height"),
+                                          ({"rear_pitch_deg": 0.0}, "cost.rear_pitch_deg: expected a nose-up pitch"),
+                                          ({"rear_height": -1.0}, "cost.rear_height: expected a positive height")])
+def test_bad_cost_settings_are_named(bad, message):
+    with pytest.raises(ValueError, match=message):
+        RearCost(**bad)
