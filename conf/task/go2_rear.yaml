@@ -62,10 +62,8 @@ task:
     K: 128
     T: 40
     sigma: 0.10
-    # Frozen on seeds 0-2 with this cost (issue 15): ProxPI at lambda 10 scored 0.602 / 0.632 / 0.601 at
-    # alpha 0.1 / 0.3 / 1 (one fall of three each, on different seeds; vanilla 0.780 there). Table I's
-    # alpha 5 with lambda 2 held ProxPI half-risen until it knelt (0.208 on 1000-1002, ESS/K 1/K). (Those runs
-    # planned with the pyramidal cone; with the elliptic one, seeds 0-9: ProxPI 0.602, vanilla 0.374; held-out
-    # 1000-1009: ProxPI 0.530, vanilla 0.548: README.)
+    # Frozen on seeds 0-2 (issue 15): ProxPI at lambda 10 scored 0.602 / 0.632 / 0.601 at alpha 0.1 / 0.3 / 1;
+    # Table I's alpha 5 with lambda 2 held ProxPI half-risen until it knelt (ESS/K 1/K). With the crouch term, seeds
+    # 0-9: ProxPI 0.676, vanilla 0.542; held-out 1000-1009: ProxPI 0.589, vanilla 0.408 (README).
     lam: 10.0
     alpha: 0.3
