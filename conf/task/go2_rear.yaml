@@ -44,6 +44,8 @@ task:
     joint_velocity: 0.003    # per (rad/s)^2, summed over the joints
     fall: 100.0          # per step from a rollout's first kneel or tip on (the limits below): kneeling must cost
                          # more than the height and pitch it wins, for the rest of the horizon
+    crouch: 3000.0       # per m^2 of the lowest knee / hip joint below crouch_clearance, every step: the fall term
+    crouch_clearance: 0.10  # [m] alone left seeds sat back in a crouch with knees 1 cm above its limit (issue 15)
     rear_height: 0.59    # [m] the cost's rear-up height: below the ~0.60 m the hind legs can reach (z_high is 0.65)
     rear_pitch_deg: 75.0 # the cost's rear-up pitch (1.31 rad): where the base reaches 0.594 m with the CoM over
                          # the hind feet; near 90 balance and heading are ill-conditioned
@@ -60,10 +62,8 @@ task:
     K: 128
     T: 40
     sigma: 0.10
-    # Frozen on seeds 0-2 with this cost (issue 15): ProxPI at lambda 10 scored 0.602 / 0.632 / 0.601 at
-    # alpha 0.1 / 0.3 / 1 (one fall of three each, on different seeds; vanilla 0.780 there). Table I's
-    # alpha 5 with lambda 2 held ProxPI half-risen until it knelt (0.208 on 1000-1002, ESS/K 1/K). (Those runs
-    # planned with the pyramidal cone; with the elliptic one, seeds 0-9: ProxPI 0.602, vanilla 0.374; held-out
-    # 1000-1009: ProxPI 0.530, vanilla 0.548: README.)
+    # Frozen on seeds 0-2 (issue 15): ProxPI at lambda 10 scored 0.602 / 0.632 / 0.601 at alpha 0.1 / 0.3 / 1;
+    # Table I's alpha 5 with lambda 2 held ProxPI half-risen until it knelt (ESS/K 1/K). With the crouch term, seeds
+    # 0-9: ProxPI 0.676, vanilla 0.542; held-out 1000-1009: ProxPI 0.589, vanilla 0.408 (README).
     lam: 10.0
     alpha: 0.3
