@@ -23,8 +23,11 @@ hind shins (base 0.41 m, 85 degrees) removes 90% of the standing cost and every 
 the prior settles there (issue 15). The fall term alone leaves a trap just above its limit: a sat-back
 crouch (0.27-0.34 m, 20-45 degrees, knees 0.04-0.05 m up) from which most samples kneel and none rises, so a
 smooth crouch term charges a knee or hip joint for every metre below ``cost.crouch_clearance`` (squared), which
-only a crouch reaches: the knees stay 0.15-0.2 m up standing and reared. The rear-up cost aims below the
-ceiling (``cost.rear_height``, ``cost.rear_pitch_deg``); the metric keeps the command (z_high 0.65 m, 90 degrees).
+only a crouch reaches: the knees stay 0.15-0.2 m up standing and reared. Once up, on two point feet with no
+support polygon to speak of, a swing past vertical that the standing capture-point weight lets through tips the
+trunk over, so the weight ramps up from ``cost.reared_from_deg`` of pitch to ``cost.balance_reared`` at the rear
+pitch. The rear-up cost aims below the ceiling (``cost.rear_height``, ``cost.rear_pitch_deg``); the metric keeps
+the command (z_high 0.65 m, 90 degrees).
 
 The decision variable's bounds: PD targets may go ``target_margin`` past the joint ranges (see
 tasks/unitree/model.py::robot_spec): clipped to the range, a knee target cannot hold the hind legs
@@ -32,8 +35,8 @@ straight enough to carry the rear-up, and the knees fold onto the floor within 0
 
 Cost scale (what alpha's pull is measured against): from the standing start one control step costs
 about 41 (nose 22, height 13, balance 7), a 40-step horizon about 1.6e3 (a fall early in it 4e3
-more), and Table I's lambda=10 weights the spline samples at a median ESS/K of 0.02-0.11 over an
-episode (measured, seeds 0-1 and 1000-1002). ProxPI's term alpha ||V - U_p||^2
+more), and the task's lambda=30 weights the spline samples (0.20 rad on the hind thighs and calves) at a
+median ESS/K of 0.06-0.08 over an episode (measured, seeds 0-9 and 1000-1009). ProxPI's term alpha ||V - U_p||^2
 with alpha=5 adds 5 * 480 * sigma^2 = 24 for a sample at sigma=0.1 around a nominal on the prior,
 and about 300 for a rear-up nominal 0.5 rad from the standing targets on 6 of the 12 joints.
 """
@@ -117,6 +120,10 @@ class RearCost:
     crouch_clearance: float = 0.10  # [m] knees this low are a crouch: standing and rearing keep them at 0.15-0.2
     rear_height: float | None = 0.59  # [m] None: the command's z_high
     rear_pitch_deg: float | None = 75.0  # None: the command's pitch_deg
+    # per m^2 of capture point from the hind feet once reared: the weight ramps from ``balance`` at
+    # ``reared_from_deg`` of nose-up pitch to this at the rear pitch (None: ``balance`` at every pitch)
+    balance_reared: float | None = 1000.0
+    reared_from_deg: float = 45.0
 
     def __post_init__(self):
         if self.rear_height is not None and not self.rear_height > 0:
@@ -124,8 +131,24 @@ class RearCost:
         if self.rear_pitch_deg is not None and not 0 < self.rear_pitch_deg <= 180:
             raise ValueError(f"cost.rear_pitch_deg: expected a nose-up pitch in (0, 180] or None, "
                              f"got {self.rear_pitch_deg}")
+        if self.balance_reared is not None and not self.balance_reared >= 0:
+            raise ValueError(f"cost.balance_reared: expected a weight >= 0 or None, got {self.balance_reared}")
+        if not 0 <= self.reared_from_deg < (self.rear_pitch_deg or 180):
+            raise ValueError(f"cost.reared_from_deg: expected a nose-up pitch in [0, rear_pitch_deg), "
+                             f"got {self.reared_from_deg}")
         if not self.crouch_clearance >= 0:
             raise ValueError(f"cost.crouch_clearance: expected a height in m >= 0, got {self.crouch_clearance}")
+
+    def balance_at(self, pitch: Tensor, aimed_pitch: Tensor, ood: Tensor) -> Tensor | float:
+        """The capture point's weight at nose-up ``pitch`` (rad), rearing towards ``aimed_pitch`` (all three
+        broadcastable): ``balance`` up to ``reared_from_deg``, ramping to ``balance_reared`` at the aimed pitch;
+        ``balance`` at every pitch where ``ood`` is false (standing). Up on two point feet the trunk tips over on a
+        swing that the standing weight lets through; on four feet a strong pull over the hind feet would sit it back."""
+        if self.balance_reared is None:
+            return self.balance
+        start = math.radians(self.reared_from_deg)
+        share = ((pitch - start) / (aimed_pitch - start).clamp(min=1e-6)).clamp(0, 1)
+        return self.balance + share * ood * (self.balance_reared - self.balance)
 
 
 class Go2RearTask(LocomotionTask):
@@ -194,7 +217,8 @@ class Go2RearTask(LocomotionTask):
         per_step = (self.steady_base_cost(physics, aimed, w)
                     + w.nose * (nose - target).square().sum(-1)
                     + w.roll * body_axis(quat, 1)[..., 2].square()
-                    + w.balance * (self.capture_point(sensors) - support).square().sum(-1))
+                    + w.balance_at(pitch_from(quat, aimed.heading[:, None, None]), aimed.pitch[:, None, None],
+                                   aimed.ood[:, None, None]) * (self.capture_point(sensors) - support).square().sum(-1))
         joint_low = torch.stack([self.sensor(sensors, b)[..., 2] for b in LOW_JOINT_BODIES], -1).amin(-1)
         if w.crouch:
             per_step = per_step + w.crouch * (w.crouch_clearance - joint_low).clamp(min=0).square()

@@ -79,7 +79,19 @@ def test_bad_trace_shapes_are_named():
         rear_progress(height[:, :0], quat[:, :0], LEVEL, torch.tensor([PITCH]), Z_LOW, Z_HIGH, PITCH)
 
 
+def test_the_capture_point_weight_ramps_up_only_while_rearing():
+    cost = RearCost(balance=150.0, balance_reared=1000.0, reared_from_deg=45.0)
+    pitch = torch.deg2rad(torch.tensor([[0.0, 45.0, 60.0, 75.0, 100.0]] * 2))
+    aimed, rearing = torch.deg2rad(torch.tensor([[75.0], [0.0]])), torch.tensor([[True], [False]])
+    weight = cost.balance_at(pitch, aimed, rearing)
+    assert torch.allclose(weight[0], torch.tensor([150.0, 150.0, 575.0, 1000.0, 1000.0]))
+    assert torch.allclose(weight[1], torch.full((5,), 150.0))  # standing: four feet, the standing weight
+    assert RearCost(balance=150.0, balance_reared=None).balance_at(pitch, aimed, rearing) == 150.0
+
+
 @pytest.mark.parametrize("bad, message", [({"crouch_clearance": -0.1}, "cost.crouch_clearance: expected a height"),
+                                          ({"balance_reared": -1.0}, "cost.balance_reared: expected a weight"),
+                                          ({"reared_from_deg": 80.0}, r"cost.reared_from_deg: expected a nose-up pitch in \[0, rear_pitch_deg\)"),
                                           ({"rear_pitch_deg": 0.0}, "cost.rear_pitch_deg: expected a nose-up pitch"),
                                           ({"rear_height": -1.0}, "cost.rear_height: expected a positive height")])
 def test_bad_cost_settings_are_named(bad, message):
