@@ -39,6 +39,8 @@ task:
     nose: 15.0            # per squared distance of the nose (unit body x-axis) from the commanded one
     roll: 15.0            # per squared vertical component of the body y-axis
     balance: 150.0       # per m^2 of capture point from the support feet's midpoint (hind feet when rearing)
+    balance_reared: 1000.0  # the same, ramped in from reared_from_deg to the rear pitch: up on two point feet a
+    reared_from_deg: 45.0   # swing past vertical that 150 lets through tips the trunk over (issue 15)
     heading: 3.0         # per squared distance of the body y-axis on the floor from the start's (any pitch)
     angular_velocity: 0.06   # per (rad/s)^2 of the base
     joint_velocity: 0.003    # per (rad/s)^2, summed over the joints
@@ -61,9 +63,11 @@ task:
     knots: 4
     K: 128
     T: 40
-    sigma: 0.10
-    # Frozen on seeds 0-2 (issue 15): ProxPI at lambda 10 scored 0.602 / 0.632 / 0.601 at alpha 0.1 / 0.3 / 1;
-    # Table I's alpha 5 with lambda 2 held ProxPI half-risen until it knelt (ESS/K 1/K). With the crouch term, seeds
-    # 0-9: ProxPI 0.676, vanilla 0.542; held-out 1000-1009: ProxPI 0.589, vanilla 0.408 (README).
-    lam: 10.0
+    # [rad] Table I's 0.10, but 0.20 on the hind thighs and calves, the joints that push the rise (issue 15):
+    # at 0.10 the rise was found by chance, 30-140 steps in
+    sigma: [0.10, 0.10, 0.10, 0.10, 0.10, 0.10, 0.10, 0.20, 0.20, 0.10, 0.20, 0.20]
+    # Frozen on seeds 0-9 (issue 15), with the noise and balance_reared above: lambda 10 / 30 scored vanilla
+    # 0.541 / 0.697 and ProxPI 0.561 / 0.647 (ESS/K 0.01 / 0.06-0.08); ProxPI at lambda 30 scored 0.604 / 0.647 /
+    # 0.481 at alpha 0.1 / 0.3 / 1. Held-out 1000-1009: vanilla 0.541, ProxPI 0.535 (README).
+    lam: 30.0
     alpha: 0.3
