@@ -209,7 +209,7 @@ class Go2RearTask(LocomotionTask):
             scene.pitch, math.radians(w.rear_pitch_deg))
         aimed = replace(scene, height=torch.where(scene.ood, rear_height, scene.height),
                         pitch=torch.where(scene.ood, rear_pitch, scene.pitch))
-        nose = body_axis(quat, 0)
+        nose, pitch = body_axis(quat, 0), pitch_from(quat, scene.heading[:, None, None])
         target = commanded_nose(aimed.heading, aimed.pitch)[:, None, None]
         hind = sum(self.sensor(sensors, f"foot_{f}")[..., :2] for f in HIND_FEET) / len(HIND_FEET)
         every = sum(self.sensor(sensors, f"foot_{f}")[..., :2] for f in FEET) / len(FEET)
@@ -217,15 +217,15 @@ class Go2RearTask(LocomotionTask):
         per_step = (self.steady_base_cost(physics, aimed, w)
                     + w.nose * (nose - target).square().sum(-1)
                     + w.roll * body_axis(quat, 1)[..., 2].square()
-                    + w.balance_at(pitch_from(quat, aimed.heading[:, None, None]), aimed.pitch[:, None, None],
-                                   aimed.ood[:, None, None]) * (self.capture_point(sensors) - support).square().sum(-1))
+                    + w.balance_at(pitch, aimed.pitch[:, None, None], aimed.ood[:, None, None])
+                    * (self.capture_point(sensors) - support).square().sum(-1))
         joint_low = torch.stack([self.sensor(sensors, b)[..., 2] for b in LOW_JOINT_BODIES], -1).amin(-1)
         if w.crouch:
             per_step = per_step + w.crouch * (w.crouch_clearance - joint_low).clamp(min=0).square()
         if w.fall:
             trunk_low = torch.stack([self.sensor(sensors, f"trunk_end{i}")[..., 2] for i in range(len(TRUNK_ENDS))],
                                     -1).amin(-1)
-            fallen = (knelt(joint_low, trunk_low, self.falls)
+            fallen = (knelt(joint_low, trunk_low, pitch, self.falls)
                       | tipped(quat, scene.heading[:, None, None], self.falls))
             per_step = per_step + w.fall * latched(fallen).to(per_step.dtype)
         return per_step.sum(-1)
@@ -250,12 +250,14 @@ class Go2RearTask(LocomotionTask):
         the base height and nose-up pitch over eq. (26)'s final window. The limits are the cost's."""
         signals = trace.signals
         quat = signals["base_quat"][:, 1:]
-        down = knelt(signals["joint_low"][:, 1:], signals["trunk_low"][:, 1:], self.falls)
+        pitch = pitch_from(quat, scene.heading[:, None])
+        down = knelt(signals["joint_low"][:, 1:], signals["trunk_low"][:, 1:], pitch, self.falls)
         fallen = down | tipped(quat, scene.heading[:, None], self.falls)
-        pitch = torch.rad2deg(pitch_from(quat, scene.heading[:, None]))
-        return {"fall_definition": "a knee or hip joint below falls.joint_clearance or a trunk end below "
-                                   "falls.trunk_clearance (knelt), or pitch / roll outside the falls limits (tipped)",
+        return {"fall_definition": "a knee or hip joint below falls.joint_clearance (below "
+                                   "falls.reared_joint_clearance once pitched past falls.reared_pitch_deg) or a trunk "
+                                   "end below falls.trunk_clearance (knelt), or pitch / roll outside the falls limits "
+                                   "(tipped)",
                 "falls": asdict(self.falls),
                 "kneel_steps": down.sum(-1).tolist(), "fall_step": first_step(fallen).tolist(),
                 "final_height": final_window_mean(signals["base_height"][:, 1:]).tolist(),
-                "final_pitch_deg": final_window_mean(pitch).tolist()}
+                "final_pitch_deg": final_window_mean(torch.rad2deg(pitch)).tolist()}

@@ -39,7 +39,15 @@ def test_tipped_is_outside_the_pitch_or_roll_limits(quat, expected):
 def test_knelt_when_a_joint_or_trunk_end_nears_the_floor():
     limits = FallLimits(joint_clearance=0.07, trunk_clearance=0.04)
     joint, trunk = torch.tensor([0.2, 0.05, 0.2]), torch.tensor([0.3, 0.3, 0.03])
-    assert knelt(joint, trunk, limits).tolist() == [False, True, True]
+    assert knelt(joint, trunk, torch.zeros(3), limits).tolist() == [False, True, True]
+
+
+def test_reared_the_knees_must_stay_higher():
+    limits = FallLimits(joint_clearance=0.03, reared_joint_clearance=0.08, reared_pitch_deg=45.0)
+    joint, trunk = torch.tensor([0.05, 0.05, 0.12]), torch.full((3,), 0.3)
+    pitch = torch.deg2rad(torch.tensor([20.0, 84.0, 84.0]))  # crouched on four feet; sat on the shins; reared
+    assert knelt(joint, trunk, pitch, limits).tolist() == [False, True, False]
+    assert not knelt(joint, trunk, pitch, FallLimits(joint_clearance=0.03)).any()  # off by default
 
 
 def test_a_fall_is_latched_to_the_end_of_the_horizon_and_its_first_step_found():
@@ -48,7 +56,7 @@ def test_a_fall_is_latched_to_the_end_of_the_horizon_and_its_first_step_found():
     assert first_step(event).tolist() == [1, -1]
 
 
-@pytest.mark.parametrize("bad", [{"joint_clearance": -0.1}, {"max_pitch_deg": 200.0}, {"min_pitch_deg": 5.0},
+@pytest.mark.parametrize("bad", [{"joint_clearance": -0.1}, {"reared_joint_clearance": -0.1}, {"reared_pitch_deg": 95.0}, {"max_pitch_deg": 200.0}, {"min_pitch_deg": 5.0},
                                  {"max_roll_deg": 95.0}])
 def test_bad_limits_are_named(bad):
     with pytest.raises(ValueError, match="falls"):
