@@ -54,6 +54,8 @@ task:
   falls:                 # kneels and tips (tasks/locomotion/falls.py): what the fall cost latches and results count
     joint_clearance: 0.03  # [m] any knee or hip joint lower: knelt (a crouch keeps the knees at 0.03-0.06)
     trunk_clearance: 0.06  # [m] either trunk end (rear of the box, head) lower: knelt
+    reared_joint_clearance: 0.07  # [m] once pitched past reared_pitch_deg, any knee or hip joint lower: knelt, sat
+    reared_pitch_deg: 45.0        # on the hind shins (reared on straight hind legs the knees stay 0.15-0.2 m up)
     max_pitch_deg: 110.0   # over backwards
     min_pitch_deg: -35.0   # nose down
     max_roll_deg: 40.0
