@@ -69,7 +69,7 @@ task:
     # at 0.10 the rise was found by chance, 30-140 steps in
     sigma: [0.10, 0.10, 0.10, 0.10, 0.10, 0.10, 0.10, 0.20, 0.20, 0.10, 0.20, 0.20]
     # Frozen on seeds 0-9 (issue 15), with the noise and balance_reared above: lambda 10 / 30 scored vanilla
-    # 0.541 / 0.697 and ProxPI 0.561 / 0.647 (ESS/K 0.01 / 0.06-0.08); ProxPI at lambda 30 scored 0.604 / 0.647 /
-    # 0.481 at alpha 0.1 / 0.3 / 1. Held-out 1000-1009: vanilla 0.541, ProxPI 0.535 (README).
+    # 0.541 / 0.697 and ProxPI 0.561 / 0.647 (ESS/K 0.01 / 0.06-0.08). With the reared kneel limit (falls below),
+    # ProxPI at lambda 30 scored 0.729 / 0.635 at alpha 0.1 / 0.3 (ESS/K 0.14 / 0.05), vanilla 0.718 (README).
     lam: 30.0
-    alpha: 0.3
+    alpha: 0.1
