@@ -19,9 +19,10 @@ height error, squared distance of the nose (body x-axis) from the commanded nose
 drift (of the body y-axis, defined at every pitch), base angular and joint speeds, and a latched
 fall term: from a rollout's first kneel (a knee or hip joint, or a trunk end, near the floor; once reared, a
 joint below ``falls.reared_joint_clearance``: dropped onto the hind shins) or tip on, every later step pays
-``cost.fall`` (tasks/locomotion/falls.py). Without it, sitting back on the hind shins (base 0.41 m, 85 degrees) removes 90% of the standing cost and every scheme that leaves
-the prior settles there (issue 15). The fall term alone leaves a trap just above its limit: a sat-back
-crouch (0.27-0.34 m, 20-45 degrees, knees 0.04-0.05 m up) from which most samples kneel and none rises, so a
+``cost.fall`` (tasks/locomotion/falls.py). Without it, sitting back on the hind shins (base 0.41 m,
+85 degrees) removes 90% of the standing cost and every scheme that leaves the prior settles there (issue 15).
+The fall term alone leaves a trap just above its limit: a sat-back crouch (0.27-0.34 m, 20-45 degrees, knees
+0.04-0.05 m up) from which most samples kneel and none rises, so a
 smooth crouch term charges a knee or hip joint for every metre below ``cost.crouch_clearance`` (squared), which
 only a crouch reaches: the knees stay 0.15-0.2 m up standing and reared. Once up, on two point feet with no
 support polygon to speak of, a swing past vertical that the standing capture-point weight lets through tips the
