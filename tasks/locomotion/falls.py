@@ -3,8 +3,8 @@
 A robot has *knelt* when a knee or hip joint comes within ``joint_clearance`` of the floor or a trunk
 end within ``trunk_clearance`` (sitting back on the hind shins, lying down), or, once up on its hind legs
 (pitched past ``reared_pitch_deg``), a joint within ``reared_joint_clearance`` (dropped onto its shins with the
-trunk upright, which the four-legged limit misses: knees 0.05 m up, base 0.26 m at 84 degrees), and has *tipped* when
-the trunk pitches past ``max_pitch`` (over backwards), below ``min_pitch`` (nose down) or rolls past
+trunk upright, which the four-legged limit misses: knees 0.05 m up, base 0.26 m at 84 degrees), and has
+*tipped* when the trunk pitches past ``max_pitch`` (over backwards), below ``min_pitch`` (nose down) or rolls past
 ``max_roll``. Either is a fall. The planning cost latches it: once a rollout has fallen, every later
 step pays, so a rollout that kneels to win height early cannot make up for it later in the horizon
 (as MuJoCo Playground's Go1 footstand ends an episode when a hind knee or hip touches the floor).

@@ -22,9 +22,8 @@ joint below ``falls.reared_joint_clearance``: dropped onto the hind shins) or ti
 ``cost.fall`` (tasks/locomotion/falls.py). Without it, sitting back on the hind shins (base 0.41 m,
 85 degrees) removes 90% of the standing cost and every scheme that leaves the prior settles there (issue 15).
 The fall term alone leaves a trap just above its limit: a sat-back crouch (0.27-0.34 m, 20-45 degrees, knees
-0.04-0.05 m up) from which most samples kneel and none rises, so a
-smooth crouch term charges a knee or hip joint for every metre below ``cost.crouch_clearance`` (squared), which
-only a crouch reaches: the knees stay 0.15-0.2 m up standing and reared. Once up, on two point feet with no
+0.04-0.05 m up) from which most samples kneel and none rises, so a smooth crouch term charges a knee or hip joint
+for every metre below ``cost.crouch_clearance`` (squared), which only a crouch reaches: the knees stay 0.15-0.2 m up standing and reared. Once up, on two point feet with no
 support polygon to speak of, a swing past vertical that the standing capture-point weight lets through tips the
 trunk over, so the weight ramps up from ``cost.reared_from_deg`` of pitch to ``cost.balance_reared`` at the rear
 pitch. The rear-up cost aims below the ceiling (``cost.rear_height``, ``cost.rear_pitch_deg``); the metric keeps

@@ -56,8 +56,8 @@ def test_a_fall_is_latched_to_the_end_of_the_horizon_and_its_first_step_found():
     assert first_step(event).tolist() == [1, -1]
 
 
-@pytest.mark.parametrize("bad", [{"joint_clearance": -0.1}, {"reared_joint_clearance": -0.1}, {"reared_pitch_deg": 95.0}, {"max_pitch_deg": 200.0}, {"min_pitch_deg": 5.0},
-                                 {"max_roll_deg": 95.0}])
+@pytest.mark.parametrize("bad", [{"joint_clearance": -0.1}, {"reared_joint_clearance": -0.1}, {"reared_pitch_deg": 95.0},
+                                 {"max_pitch_deg": 200.0}, {"min_pitch_deg": 5.0}, {"max_roll_deg": 95.0}])
 def test_bad_limits_are_named(bad):
     with pytest.raises(ValueError, match="falls"):
         FallLimits(**bad)

@@ -91,7 +91,8 @@ def test_the_capture_point_weight_ramps_up_only_while_rearing():
 
 @pytest.mark.parametrize("bad, message", [({"crouch_clearance": -0.1}, "cost.crouch_clearance: expected a height"),
                                           ({"balance_reared": -1.0}, "cost.balance_reared: expected a weight"),
-                                          ({"reared_from_deg": 80.0}, r"cost.reared_from_deg: expected a nose-up pitch in \[0, rear_pitch_deg\)"),
+                                          ({"reared_from_deg": 80.0},
+                                           r"cost.reared_from_deg: expected a nose-up pitch in \[0, rear_pitch_deg\)"),
                                           ({"rear_pitch_deg": 0.0}, "cost.rear_pitch_deg: expected a nose-up pitch"),
                                           ({"rear_height": -1.0}, "cost.rear_height: expected a positive height")])
 def test_bad_cost_settings_are_named(bad, message):
